@@ -1,0 +1,93 @@
+"""Balance control (paper section 5): gradients of the error E and the body step they drive.
+
+``E = sum_i ||p_i - r_i||^2`` between foot positions ``p`` and references ``r`` in the body
+frame. A body motion that keeps the feet on the ground moves every foot by the same rigid
+transform ``q_i = T(Omega) p_i``; the gradients below are those of ``E(Q, R)`` at
+``Omega = 0``. They are exact and tested against finite differences.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from freegait.geometry import rot_x, rot_y, rot_z
+
+Array = NDArray[np.float64]
+
+
+def free_gradient(feet: ArrayLike, refs: ArrayLike) -> Array:
+    """Eq. 5: gradient of E for ``q = Tz Ty Tx Rz(phi) Ry(theta) Rx(psi) p``.
+
+    Returns ``(dE/dx, dE/dy, dE/dz, dE/dpsi, dE/dtheta, dE/dphi)`` in [m, m, m, m^2...]:
+    translations in [m], rotations (roll psi, pitch theta, yaw phi) in [m^2/rad].
+    """
+    p = np.asarray(feet, dtype=float)
+    r = np.asarray(refs, dtype=float)
+    d = p - r
+    return 2.0 * np.array(
+        [
+            d[:, 0].sum(),
+            d[:, 1].sum(),
+            d[:, 2].sum(),
+            (r[:, 1] * p[:, 2] - r[:, 2] * p[:, 1]).sum(),
+            (r[:, 2] * p[:, 0] - r[:, 0] * p[:, 2]).sum(),
+            (r[:, 0] * p[:, 1] - r[:, 1] * p[:, 0]).sum(),
+        ]
+    )
+
+
+def trajectory_gradient(feet: ArrayLike, refs: ArrayLike, radius: float, crab: float) -> Array:
+    """Eq. 7: gradient of E for ``q = Tz(z) M_{r,alpha}(gamma) Ry(theta) Rx(psi) p``.
+
+    Returns ``(dE/dz, dE/dpsi, dE/dtheta, dE/dgamma)``, ``gamma`` being the rotation angle
+    [rad] of the feet about the turning centre (finite ``radius`` only: the paper's form).
+    """
+    g = free_gradient(feet, refs)
+    dgamma = radius * np.cos(crab) * g[0] + radius * np.sin(crab) * g[1] + g[5]
+    return np.array([g[2], g[3], g[4], dgamma])
+
+
+def progress_gradient(feet: ArrayLike, refs: ArrayLike, twist: ArrayLike) -> float:
+    """dE/du when the body advances by progress ``u`` [m] along the unit ``twist``.
+
+    Feet fixed on the ground then move in the body frame by ``exp(-u * twist)``, so this is
+    eq. 7 with ``gamma = -omega * u``, written so that straight lines (``omega = 0``) are
+    included: ``-(v_x dE/dx + v_y dE/dy + omega dE/dphi)``.
+    """
+    g = free_gradient(feet, refs)
+    vx, vy, omega = twist
+    return float(-(vx * g[0] + vy * g[1] + omega * g[5]))
+
+
+def free_curvature(feet: ArrayLike) -> Array:
+    """Gauss-Newton curvatures of E along each DOF of eq. 5 (always positive)."""
+    p = np.asarray(feet, dtype=float)
+    n = float(len(p))
+    x2, y2, z2 = (p**2).sum(axis=0)
+    return 2.0 * np.array([n, n, n, y2 + z2, x2 + z2, x2 + y2]) + 1e-12
+
+
+def progress_curvature(feet: ArrayLike, twist: ArrayLike) -> float:
+    """Gauss-Newton curvature of E along progress ``u`` (always positive)."""
+    p = np.asarray(feet, dtype=float)
+    vx, vy, omega = twist
+    return float(2.0 * (((vx - omega * p[:, 1]) ** 2 + (vy + omega * p[:, 0]) ** 2).sum()) + 1e-12)
+
+
+def free_transform(omega6: ArrayLike) -> Array:
+    """4x4 transform of eq. 4 for ``Omega = (x, y, z, psi, theta, phi)``."""
+    x, y, z, psi, theta, phi = omega6
+    t = np.eye(4)
+    t[:3, :3] = rot_z(phi) @ rot_y(theta) @ rot_x(psi)
+    t[:3, 3] = (x, y, z)
+    return t
+
+
+def rate_limited_step(gradient: Array, curvature: Array, max_step: Array, gain: float) -> Array:
+    """Move each DOF down its gradient: a damped Newton step, clipped to ``+-max_step``.
+
+    Far from the minimum this is the paper's constant-rate motion in the sign of the
+    gradient; near it the step shrinks in proportion, so the body settles without chatter.
+    """
+    return np.clip(-gain * gradient / curvature, -max_step, max_step)

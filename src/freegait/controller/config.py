@@ -1,0 +1,95 @@
+"""Controller parameters, validated. Every default is documented in docs/controller.md."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from freegait.errors import ConfigError
+
+BALANCE_MODES = ("trajectory", "free")
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Parameters of the free-gait controller.
+
+    Attributes:
+        speed: largest progress rate [m/s] along the command (body speed when straight).
+        balance: ``"trajectory"`` (4 DOF, paper eq. 7: x-y motion stays on the commanded arc)
+            or ``"free"`` (6 DOF, paper eq. 5).
+        swing_time: duration [s] of a nominal swing (lift, transfer, lower to the reference height).
+        step_height: foot lift [m] above the higher of lift-off point and reference height.
+        stroke_fraction: share of the largest workspace-fitted stroke gamma that is used, in (0, 1].
+        duty_delay: wait [s] after a leg is allowed to step before it lifts (raises duty factor).
+        stability_margin: static margin [m] the remaining support must keep for a leg to lift.
+        min_margin: the body never moves to a pose whose static margin is below this [m]
+            unless the move raises the margin.
+        min_step: a leg steps only if its foothold would move by at least this [m].
+        body_height: height [m] of the body over the ground; ``None`` = the robot's reference.
+        height_rate: largest rate [m/s] of body height changes.
+        attitude_rate: largest rate [rad/s] of body roll and pitch changes.
+        yaw_rate: largest yaw rate [rad/s] of trajectory-free balance.
+        balance_time_constant: time constant [s] of the balance's approach to its minimum.
+        search_radius: furthest offset [m] from the intended AEP where footholds are tried.
+        search_rings: rings of candidate footholds within ``search_radius``.
+        deadlock_time: time [s] the progress is blocked with no step before the controller
+            escapes by trajectory-free balance (paper section 5.2).
+        escape_time: longest time [s] of one trajectory-free escape.
+    """
+
+    speed: float = 0.4
+    balance: str = "trajectory"
+    swing_time: float = 0.4
+    step_height: float = 0.035
+    stroke_fraction: float = 0.9
+    duty_delay: float = 0.0
+    stability_margin: float = 0.02
+    min_margin: float = 0.01
+    min_step: float = 0.01
+    body_height: float | None = None
+    height_rate: float = 0.1
+    attitude_rate: float = 0.6
+    yaw_rate: float = 1.0
+    balance_time_constant: float = 0.02
+    search_radius: float = 0.035
+    search_rings: int = 3
+    deadlock_time: float = 0.5
+    escape_time: float = 1.5
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            name = f"controller.{f.name}"
+            if f.name == "balance":
+                if value not in BALANCE_MODES:
+                    raise ConfigError(name, f"must be one of {', '.join(BALANCE_MODES)}, got {value!r}")
+                continue
+            if f.name == "body_height" and value is None:
+                continue
+            if f.name == "search_rings":
+                if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                    raise ConfigError(name, f"must be an integer >= 1, got {value!r}")
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ConfigError(name, f"must be a finite number, got {value!r}")
+            if f.name in ("duty_delay", "min_step"):
+                if value < 0:
+                    raise ConfigError(name, f"must be >= 0, got {value!r}")
+            elif f.name == "stroke_fraction":
+                if not 0 < value <= 1:
+                    raise ConfigError(name, f"must be in (0, 1], got {value!r}")
+            elif f.name in ("stability_margin", "min_margin"):
+                if value < 0:
+                    raise ConfigError(name, f"must be >= 0 m, got {value!r}")
+            elif value <= 0:
+                raise ConfigError(name, f"must be > 0, got {value!r}")
+        if self.min_margin > self.stability_margin:
+            raise ConfigError(
+                "controller.min_margin",
+                f"must not exceed controller.stability_margin ({self.stability_margin}), got {self.min_margin}",
+            )
+
+    @classmethod
+    def field_names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(cls))

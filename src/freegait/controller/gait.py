@@ -1,0 +1,49 @@
+"""Gait pattern generation (paper section 4): which supporting legs may lift now."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+
+def neighbour_winners(lags: Array, stance: NDArray[np.bool_], neighbours: NDArray[np.int64]) -> NDArray[np.bool_]:
+    """Legs whose lag is greater than both ring neighbours', both neighbours supporting.
+
+    Ties are broken by leg index (the lower index wins) so that a symmetric stance, such as
+    every foot on its reference, still lets some legs start.
+    """
+    n = len(lags)
+    idx = np.arange(n)
+    winners = stance.copy()
+    for k in range(2):
+        j = neighbours[:, k]
+        ahead = (lags > lags[j]) | ((lags == lags[j]) & (idx < j))
+        winners &= ahead & stance[j]
+    return winners
+
+
+def choose_lifts(
+    candidates: NDArray[np.bool_],
+    lags: Array,
+    stance: NDArray[np.bool_],
+    margin_without: Callable[[NDArray[np.bool_]], float],
+    required_margin: float,
+) -> list[int]:
+    """Among candidate legs, most-lagging first, those whose lift keeps the robot stable.
+
+    ``margin_without(support)`` returns the static margin [m] of the robot on the given
+    support set; each accepted lift is removed from the support before the next is checked.
+    """
+    support = stance.copy()
+    lifted: list[int] = []
+    for i in sorted(np.flatnonzero(candidates), key=lambda k: -lags[k]):
+        trial = support.copy()
+        trial[i] = False
+        if trial.sum() >= 3 and margin_without(trial) >= required_margin:
+            support = trial
+            lifted.append(int(i))
+    return lifted

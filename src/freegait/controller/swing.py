@@ -1,0 +1,158 @@
+"""Swing legs: lift, transfer, lower until contact, and the foothold search.
+
+A swing has three phases, all in the body frame: LIFT straight up to the apex, TRANSFER
+horizontally to the target above the chosen foothold, LOWER straight down until the foot
+senses contact. A foot that reaches the bottom of its workspace without contact has found
+no support there (a hole, a forbidden cell): it is lifted again and sent to the next
+candidate around the intended AEP. When every candidate has been refused the foot returns
+to where it lifted off, the one point known to bear it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+from numpy.typing import NDArray
+
+from freegait.geometry import transform_points
+
+Array = NDArray[np.float64]
+
+
+class SwingPhase(Enum):
+    LIFT = "lift"
+    TRANSFER = "transfer"
+    LOWER = "lower"
+
+
+def search_pattern(radius: float, rings: int) -> Array:
+    """Offsets (m, 2) [m] tried around an intended foothold, nearest first.
+
+    The intended point itself, then ``rings`` rings of ``6k`` points at radius
+    ``k * radius / rings``, each ring rotated half a spacing from the last so successive
+    rings fill each other's gaps.
+    """
+    pts = [np.zeros((1, 2))]
+    for k in range(1, rings + 1):
+        count = 6 * k
+        angles = (np.arange(count) + 0.5 * (k % 2)) * 2.0 * np.pi / count
+        rad = k * radius / rings
+        pts.append(np.stack([rad * np.cos(angles), rad * np.sin(angles)], axis=1))
+    return np.concatenate(pts)
+
+
+@dataclass
+class Swing:
+    """State of one swinging leg. Points are in the body frame and are moved with the body.
+
+    Attributes:
+        foot: commanded foot position [m].
+        liftoff: where the foot left the ground [m]: the fallback foothold.
+        intended: intended AEP [m].
+        candidates: footholds still to try, best first (k, 3) [m]; empty means going back
+            to ``liftoff``.
+        apex_z: transfer height [m].
+        phase: current phase.
+        retries: refused footholds in this swing.
+        elapsed: time [s] since lift-off.
+        phase_time: time [s] since the current phase began.
+    """
+
+    foot: Array
+    liftoff: Array
+    intended: Array
+    candidates: Array
+    apex_z: float
+    phase: SwingPhase = SwingPhase.LIFT
+    retries: int = 0
+    elapsed: float = 0.0
+    phase_time: float = 0.0
+    refused: list[Array] = field(default_factory=list)
+
+    def set_phase(self, phase: SwingPhase) -> None:
+        self.phase = phase
+        self.phase_time = 0.0
+
+    def restart(self) -> None:
+        """Begin a new attempt: lift again, with the swing timing started afresh."""
+        self.set_phase(SwingPhase.LIFT)
+        self.elapsed = 0.0
+
+    @property
+    def target(self) -> Array:
+        """Current foothold target [m]: the best remaining candidate, else the lift-off point."""
+        return self.candidates[0] if len(self.candidates) else self.liftoff
+
+    def move_with_body(self, feet_transform: Array) -> None:
+        """Carry the stored ground points along when the body moves by ``feet_transform``.
+
+        Footholds are fixed on the ground, so in the body frame they move like the
+        supporting feet. The foot itself and the intended AEP are body-frame targets.
+        """
+        self.liftoff = transform_points(feet_transform, self.liftoff)
+        self.refused = [transform_points(feet_transform, p) for p in self.refused]
+
+
+@dataclass(frozen=True)
+class SwingLimits:
+    """Timing and speeds of a swing, derived from the controller's swing time and step height.
+
+    A nominal swing of duration ``swing_time`` lifts for its first quarter, lowers for its
+    last quarter, and moves horizontally from 10 % to 90 % of it at constant speed, so the
+    body, which follows the swinging feet through balance, moves smoothly.
+
+    Attributes:
+        swing_time: nominal swing duration [s].
+        vertical_speed: lift and lowering speed [m/s].
+        horizontal_speed: least transfer speed [m/s] (a nominal stroke over the transfer).
+        bottom_z: (n,) lowest foot height [m] of each workspace (body frame).
+        top_z: (n,) highest foot height [m] of each workspace.
+    """
+
+    swing_time: float
+    vertical_speed: float
+    horizontal_speed: float
+    bottom_z: Array
+    top_z: Array
+
+    @property
+    def xy_start(self) -> float:
+        return 0.1 * self.swing_time
+
+    @property
+    def xy_end(self) -> float:
+        return 0.9 * self.swing_time
+
+    @property
+    def lower_start(self) -> float:
+        return 0.75 * self.swing_time
+
+
+def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
+    """Move a swing foot by one tick. Returns True when lowering reached the workspace bottom."""
+    foot = swing.foot
+    swing.elapsed += dt
+    swing.phase_time += dt
+    if swing.phase is SwingPhase.LIFT:
+        foot[2] = min(foot[2] + limits.vertical_speed * dt, swing.apex_z)
+        if foot[2] >= swing.apex_z - 1e-9:
+            swing.set_phase(SwingPhase.TRANSFER)
+    elif swing.phase is SwingPhase.LOWER:
+        foot[2] = max(foot[2] - limits.vertical_speed * dt, limits.bottom_z[leg])
+    if swing.elapsed > limits.xy_start:
+        delta = swing.target[:2] - foot[:2]
+        dist = float(np.hypot(*delta))
+        time_left = limits.xy_end - swing.elapsed + dt
+        speed = limits.horizontal_speed
+        if time_left > dt:
+            speed = max(speed, dist / time_left)
+        step = speed * dt
+        foot[:2] = swing.target[:2] if dist <= step else foot[:2] + delta * (step / dist)
+        if swing.phase is SwingPhase.TRANSFER and swing.elapsed >= limits.lower_start - 1e-9:
+            # Lower once the foot will be over its target by the time it reaches the ground.
+            lower_time = (foot[2] - limits.bottom_z[leg]) / limits.vertical_speed
+            if dist - step <= speed * max(lower_time, dt):
+                swing.set_phase(SwingPhase.LOWER)
+    return swing.phase is SwingPhase.LOWER and foot[2] <= limits.bottom_z[leg] + 1e-9

@@ -1,0 +1,140 @@
+"""Rotations, rigid transforms and the planar motion about a turning centre.
+
+Planar motions are unit twists ``(v_x, v_y, omega)`` in the body X-Y plane: the body moves
+by ``exp(s * twist)`` for a progress ``s`` [m]. The exponential is written with ``sinc``-type
+functions so that straight lines (``omega = 0``) and turns on the spot (``v = 0``) are the
+same formula, with no singularity at either limit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.float64]
+
+
+def rot_x(angle: float) -> Array:
+    """Rotation matrix about x by ``angle`` [rad]."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rot_y(angle: float) -> Array:
+    """Rotation matrix about y by ``angle`` [rad]."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def rot_z(angle: float) -> Array:
+    """Rotation matrix about z by ``angle`` [rad]."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> Array:
+    """``Rz(yaw) Ry(pitch) Rx(roll)``: the body-to-world rotation for Z-Y-X Euler angles [rad]."""
+    return rot_z(yaw) @ rot_y(pitch) @ rot_x(roll)
+
+
+def matrix_to_rpy(rotation: ArrayLike) -> tuple[float, float, float]:
+    """Inverse of :func:`rpy_to_matrix`: ``(roll, pitch, yaw)`` [rad]."""
+    m = np.asarray(rotation, dtype=float)
+    pitch = float(np.arcsin(np.clip(-m[2, 0], -1.0, 1.0)))
+    roll = float(np.arctan2(m[2, 1], m[2, 2]))
+    yaw = float(np.arctan2(m[1, 0], m[0, 0]))
+    return roll, pitch, yaw
+
+
+def wrap_angle(angle: ArrayLike) -> NDArray[np.float64]:
+    """Wrap angles [rad] to ``[-pi, pi)``."""
+    a = np.asarray(angle, dtype=float)
+    return (a + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def homogeneous(rotation: ArrayLike, translation: ArrayLike) -> Array:
+    """4x4 homogeneous transform from a 3x3 rotation and a translation [m]."""
+    t = np.eye(4)
+    t[:3, :3] = rotation
+    t[:3, 3] = translation
+    return t
+
+
+def invert_transform(transform: ArrayLike) -> Array:
+    """Inverse of a 4x4 rigid transform."""
+    t = np.asarray(transform, dtype=float)
+    out = np.eye(4)
+    out[:3, :3] = t[:3, :3].T
+    out[:3, 3] = -t[:3, :3].T @ t[:3, 3]
+    return out
+
+
+def transform_points(transform: ArrayLike, points: ArrayLike) -> Array:
+    """Apply a 4x4 rigid transform to points of shape (..., 3)."""
+    t = np.asarray(transform, dtype=float)
+    p = np.asarray(points, dtype=float)
+    return p @ t[:3, :3].T + t[:3, 3]
+
+
+def _sinc(theta: ArrayLike) -> NDArray[np.float64]:
+    """``sin(theta) / theta``, exact at 0."""
+    return np.sinc(np.asarray(theta, dtype=float) / np.pi)
+
+
+def _cosc(theta: ArrayLike) -> NDArray[np.float64]:
+    """``(1 - cos(theta)) / theta``, exact at 0."""
+    t = np.asarray(theta, dtype=float)
+    return 0.5 * t * _sinc(0.5 * t) ** 2
+
+
+def planar_exp(twist: ArrayLike, s: float) -> tuple[float, Array]:
+    """Planar rigid motion ``exp(s * twist)``.
+
+    Args:
+        twist: ``(v_x, v_y, omega)`` in [m/m, m/m, rad/m]: velocity per unit progress.
+        s: progress [m].
+
+    Returns:
+        ``(angle, translation)``: the rotation angle [rad] and the translation [m] of the
+        moved frame's origin, so that a point ``p`` fixed in the moving frame goes to
+        ``R(angle) p + translation``.
+    """
+    vx, vy, omega = (float(c) for c in twist)
+    theta = omega * s
+    a, b = float(_sinc(theta)), float(_cosc(theta))
+    # Integral of R(omega*t) v dt for t in [0, s].
+    tx = s * (a * vx - b * vy)
+    ty = s * (b * vx + a * vy)
+    return theta, np.array([tx, ty])
+
+
+def move_points_planar(points_xy: ArrayLike, twist: ArrayLike, s: float) -> Array:
+    """Move points (..., 2) by the planar motion ``exp(s * twist)`` (points fixed in the mover)."""
+    theta, t = planar_exp(twist, s)
+    c, si = np.cos(theta), np.sin(theta)
+    p = np.asarray(points_xy, dtype=float)
+    return np.stack([c * p[..., 0] - si * p[..., 1], si * p[..., 0] + c * p[..., 1]], -1) + t
+
+
+def progress_behind(points_xy: ArrayLike, refs_xy: ArrayLike, twist: ArrayLike) -> Array:
+    """Progress ``delta`` [m] by which each point lies behind its reference along the motion.
+
+    For a motion ``twist`` of the body, feet fixed on the ground move in the body frame by
+    ``exp(-s * twist)``. ``delta`` is the ``s`` that carries the reference's orbit to the point:
+    the paper's angle delta measured about the turning centre, in progress units. It is
+    continuous through straight lines (``omega = 0``) and spot turns (``v = 0``).
+    """
+    vx, vy, omega = (float(c) for c in twist)
+    p = np.asarray(points_xy, dtype=float)
+    r = np.asarray(refs_xy, dtype=float)
+    # A = omega*(p - o) and B = omega*(r - o) with o = (e_z x v)/omega stay finite as omega -> 0.
+    ax, ay = omega * p[..., 0] + vy, omega * p[..., 1] - vx
+    bx, by = omega * r[..., 0] + vy, omega * r[..., 1] - vx
+    dot = ax * bx + ay * by
+    # cross(A, B) / omega, finite at omega = 0.
+    c = omega * (p[..., 0] * r[..., 1] - p[..., 1] * r[..., 0]) + (
+        vx * (r[..., 0] - p[..., 0]) + vy * (r[..., 1] - p[..., 1])
+    )
+    if abs(omega) < 1e-12:
+        return c / dot
+    return np.arctan2(omega * c, dot) / omega

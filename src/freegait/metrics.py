@@ -1,0 +1,262 @@
+"""Episode metrics: what ``metrics.json`` holds, computed from the per-tick log.
+
+Every metric is measured over the whole episode, start transient included. The commanded
+path of each command segment starts from the body pose at which that command took effect
+(the pose logged on the tick before the segment's first tick; for the first segment the
+pose after reset, ``meta["initial_body_xyz"]`` / ``meta["initial_body_rpy"]``, when the log
+has it). From that pose ``(x0, y0, yaw0)`` the path is:
+
+- straight (``radius = +-inf``): the ray from ``(x0, y0)`` in world direction ``yaw0 + crab``;
+- arc: the circle of radius ``|radius|`` about the turning centre ``o`` (eq. 1) placed in the
+  world by the start pose;
+- turn on the spot (``radius = 0``) or a command that allows no motion (a stop): the point
+  ``(x0, y0)``.
+
+The heading the path asks for is ``yaw0`` on straight lines and stops, and ``yaw0`` plus the
+angle swept about the turning centre on arcs; spot turns ask for no particular heading and
+are left out of ``heading_error_max_rad``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from freegait.command import CommandSchedule, DrivingCommand
+from freegait.geometry import wrap_angle
+from freegait.log import EpisodeLog
+
+Array = NDArray[np.float64]
+
+#: Window [s] at the end of the episode over which ``stalled`` is judged.
+STALL_WINDOW_S = 3.0
+#: Movement [m] below which the robot counts as stalled (``|dxy| + L |dyaw|``).
+STALL_DISTANCE_M = 0.01
+
+#: The keys of :func:`compute_metrics`, in output order.
+METRIC_KEYS = (
+    "sim_time_s", "wall_time_s", "ticks", "distance_m", "mean_speed_mps", "yaw_change_rad",
+    "tracking_error_max_m", "heading_error_max_rad", "falls", "min_stability_margin_m",
+    "mean_stability_margin_m", "steps", "foothold_retries", "workspace_violations",
+    "deadlock_escapes", "duty_factor", "stalled", "commands", "tripod_speed_mps",
+    "speed_fraction",
+)
+
+
+@dataclass(frozen=True)
+class SegmentPath:
+    """The commanded path of one command segment, in the world ground plane.
+
+    Attributes:
+        index: the command's index in the schedule.
+        kind: ``"line"`` (a ray), ``"arc"`` (a circle) or ``"point"`` (spot turn or stop).
+        first, last: first and last log tick of the segment (inclusive).
+        start_xy: body centre [m] where the segment began.
+        start_yaw: body yaw [rad] where the segment began.
+        direction: unit world direction of the ray (``"line"``), else zeros.
+        centre: turning centre [m] in the world (``"arc"``), else ``start_xy``.
+        radius: circle radius [m] (``"arc"``), else 0.
+        spot_turn: the command turns on the spot (heading not tracked).
+    """
+
+    index: int
+    kind: str
+    first: int
+    last: int
+    start_xy: Array
+    start_yaw: float
+    direction: Array
+    centre: Array
+    radius: float
+    spot_turn: bool
+
+    def distance(self, xy: Array) -> Array:
+        """Closed-form distance [m] of points (k, 2) from this path."""
+        d = np.asarray(xy, dtype=float) - self.start_xy
+        if self.kind == "line":
+            along = np.maximum(d @ self.direction, 0.0)
+            return np.hypot(*(d - along[:, None] * self.direction).T)
+        if self.kind == "arc":
+            r = np.hypot(*(np.asarray(xy, dtype=float) - self.centre).T)
+            return np.abs(r - self.radius)
+        return np.hypot(*d.T)
+
+    def swept_angle(self, xy: Array) -> Array:
+        """Signed angle [rad] about the centre from the start point to each point (arcs)."""
+        a = self.start_xy - self.centre
+        b = np.asarray(xy, dtype=float) - self.centre
+        cross = a[0] * b[:, 1] - a[1] * b[:, 0]
+        dot = a[0] * b[:, 0] + a[1] * b[:, 1]
+        return np.arctan2(cross, dot)
+
+    def heading(self, xy: Array) -> Array | None:
+        """The path's heading [rad] at the points closest to ``xy``; None for spot turns."""
+        if self.spot_turn:
+            return None
+        if self.kind == "arc":
+            return self.start_yaw + self.swept_angle(xy)
+        return np.full(len(xy), self.start_yaw)
+
+
+def can_move(command: DrivingCommand, length: float, speed: float = math.inf) -> bool:
+    """Whether ``command`` lets the body move at all (a stop, or a zero cap, does not)."""
+    return command.progress_rate_limit(length, speed) > 0.0
+
+
+def _characteristic_length(log: EpisodeLog) -> float:
+    value = log.meta.get("characteristic_length")
+    if value is None:
+        raise ValueError("log.meta needs characteristic_length [m] for metrics")
+    return float(value)
+
+
+def _initial_pose(log: EpisodeLog) -> tuple[Array, float] | None:
+    xyz, rpy = log.meta.get("initial_body_xyz"), log.meta.get("initial_body_rpy")
+    if xyz is None or rpy is None:
+        return None
+    return np.asarray(xyz, dtype=float)[:2], float(rpy[2])
+
+
+def segment_paths(log: EpisodeLog, schedule: CommandSchedule) -> list[SegmentPath]:
+    """The commanded path of every command segment that appears in the log."""
+    length = _characteristic_length(log)
+    speed = float(log.meta.get("speed", math.inf))
+    xy = log.body_xyz[:, :2]
+    yaw = log.body_rpy[:, 2]
+    idx = np.asarray(log.command_index)
+    out: list[SegmentPath] = []
+    if len(idx) == 0:
+        return out
+    # Segment boundaries: wherever the command index changes.
+    starts = np.flatnonzero(np.r_[True, idx[1:] != idx[:-1]])
+    ends = np.r_[starts[1:] - 1, len(idx) - 1]
+    initial = _initial_pose(log)
+    for first, last in zip(starts, ends, strict=True):
+        k = int(idx[first])
+        cmd = schedule.commands[k]
+        if first > 0:
+            p0, yaw0 = xy[first - 1].copy(), float(yaw[first - 1])
+        elif initial is not None:
+            p0, yaw0 = initial
+        else:
+            p0, yaw0 = xy[0].copy(), float(yaw[0])
+        spot = cmd.radius == 0.0
+        zeros = np.zeros(2)
+        if not can_move(cmd, length, speed) or spot:
+            out.append(SegmentPath(k, "point", int(first), int(last), p0, yaw0, zeros, p0, 0.0,
+                                   spot))
+        elif math.isinf(cmd.radius):
+            heading = yaw0 + cmd.crab
+            direction = np.array([math.cos(heading), math.sin(heading)])
+            out.append(SegmentPath(k, "line", int(first), int(last), p0, yaw0, direction, p0,
+                                   0.0, False))
+        else:
+            ox, oy = cmd.turning_centre
+            c, s = math.cos(yaw0), math.sin(yaw0)
+            centre = p0 + np.array([c * ox - s * oy, s * ox + c * oy])
+            out.append(SegmentPath(k, "arc", int(first), int(last), p0, yaw0, zeros, centre,
+                                   abs(cmd.radius), False))
+    return out
+
+
+def _stalled(log: EpisodeLog, schedule: CommandSchedule, length: float) -> bool:
+    """True when every command of the last 3 s asked to move and the body moved < 1 cm."""
+    t = log.time
+    if len(t) == 0:
+        return False
+    window = np.flatnonzero(t >= t[-1] - STALL_WINDOW_S)
+    first = int(window[0])
+    speed = float(log.meta.get("speed", math.inf))
+    commands = {int(k) for k in log.command_index[window]}
+    if not all(can_move(schedule.commands[k], length, speed) for k in commands):
+        return False
+    # Movement from the pose just before the window (or the start), so the window is 3 s.
+    ref = first - 1 if first > 0 else 0
+    dxy = float(np.hypot(*(log.body_xyz[-1, :2] - log.body_xyz[ref, :2])))
+    yaw = np.unwrap(log.body_rpy[ref:, 2])
+    moved = dxy + length * abs(float(yaw[-1] - yaw[0]))
+    return moved < STALL_DISTANCE_M
+
+
+def compute_metrics(
+    log: EpisodeLog, schedule: CommandSchedule, terrain: Any = None
+) -> dict[str, Any]:
+    """The metrics of one episode (keys :data:`METRIC_KEYS`; meanings in the README).
+
+    Args:
+        log: the episode log; ``meta`` must hold ``characteristic_length`` [m], and may hold
+            ``control_dt`` [s], ``wall_time_s``, ``speed`` [m/s] (the controller's speed
+            limit), ``stroke`` [m] and ``swing_time`` [s] (for ``tripod_speed_mps``), and
+            the pose after reset (``initial_body_xyz``, ``initial_body_rpy``).
+        schedule: the commands the log's ``command_index`` refers to.
+        terrain: the terrain, if known; adds ``terrain_kind``.
+    """
+    n = log.n_ticks
+    length = _characteristic_length(log)
+    dt = log.meta.get("control_dt")
+    sim_time = float(n * dt) if dt is not None else float(log.time[-1] if n else 0.0)
+
+    xy = log.body_xyz[:, :2]
+    yaw = log.body_rpy[:, 2]
+    initial = _initial_pose(log)
+    if initial is not None:
+        xy_path = np.vstack([initial[0][None, :], xy])
+        yaw_path = np.r_[initial[1], yaw]
+    else:
+        xy_path, yaw_path = xy, yaw
+    distance = float(np.sum(np.hypot(*np.diff(xy_path, axis=0).T))) if len(xy_path) > 1 else 0.0
+    unwrapped = np.unwrap(yaw_path) if len(yaw_path) else yaw_path
+    yaw_change = float(unwrapped[-1] - unwrapped[0]) if len(unwrapped) else 0.0
+
+    tracking, heading_err = 0.0, 0.0
+    for seg in segment_paths(log, schedule):
+        pts = xy[seg.first : seg.last + 1]
+        tracking = max(tracking, float(np.max(seg.distance(pts))))
+        ref_heading = seg.heading(pts)
+        if ref_heading is not None:
+            err = np.abs(wrap_angle(yaw[seg.first : seg.last + 1] - ref_heading))
+            heading_err = max(heading_err, float(np.max(err)))
+
+    fallen = np.asarray(log.fallen, dtype=bool)
+    falls = int(np.count_nonzero(fallen & ~np.r_[False, fallen[:-1]])) if n else 0
+    margin = np.asarray(log.margin, dtype=float)
+
+    stroke, swing_time = log.meta.get("stroke"), log.meta.get("swing_time")
+    tripod_speed = (
+        float(stroke) / float(swing_time)
+        if stroke is not None and swing_time is not None and float(swing_time) > 0
+        else None
+    )
+    mean_speed = distance / sim_time if sim_time > 0 else 0.0
+
+    metrics: dict[str, Any] = {
+        "sim_time_s": sim_time,
+        "wall_time_s": float(log.meta.get("wall_time_s", 0.0)),
+        "ticks": int(n),
+        "distance_m": distance,
+        "mean_speed_mps": mean_speed,
+        "yaw_change_rad": yaw_change,
+        "tracking_error_max_m": tracking,
+        "heading_error_max_rad": heading_err,
+        "falls": falls,
+        "min_stability_margin_m": float(np.min(margin)) if n else 0.0,
+        "mean_stability_margin_m": float(np.mean(margin)) if n else 0.0,
+        "steps": int(log.steps[-1]) if n else 0,
+        "foothold_retries": int(log.retries[-1]) if n else 0,
+        "workspace_violations": int(np.count_nonzero(log.violation)),
+        "deadlock_escapes": int(log.escapes[-1]) if n else 0,
+        "duty_factor": float(np.mean(log.stance)) if n else 0.0,
+        "stalled": bool(_stalled(log, schedule, length)),
+        "commands": len(schedule.commands),
+        "tripod_speed_mps": tripod_speed,
+        "speed_fraction": (
+            mean_speed / tripod_speed if tripod_speed is not None and tripod_speed > 0 else None
+        ),
+    }
+    if terrain is not None and hasattr(terrain, "kind"):
+        metrics["terrain_kind"] = str(terrain.kind)
+    return metrics

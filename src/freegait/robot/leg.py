@@ -1,0 +1,146 @@
+"""One 3-DOF leg: coxa yaw, femur pitch, tibia pitch; analytic forward and inverse kinematics.
+
+Leg frame: origin at the coxa joint, x along the leg's rest direction (the mount yaw), z up.
+Angles: ``q1`` coxa yaw about z; ``q2`` femur elevation above horizontal (positive up);
+``q3`` knee bend between the femur's extension and the tibia (positive bends the tibia
+down). In the leg plane the foot is at horizontal distance
+``coxa + femur cos q2 + tibia cos(q2 - q3)`` and height ``femur sin q2 + tibia sin(q2 - q3)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from freegait.errors import RobotModelError
+
+Array = NDArray[np.float64]
+
+
+def _finite(field: str, value: float, positive: bool = False) -> None:
+    if not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise RobotModelError(field, f"must be a finite number, got {value!r}")
+    if positive and value <= 0:
+        raise RobotModelError(field, f"must be > 0, got {value!r}")
+
+
+@dataclass(frozen=True)
+class LegGeometry:
+    """Geometry, limits and masses of one leg.
+
+    Attributes:
+        name: leg name (e.g. ``"L1"``).
+        mount_in_body: coxa joint position [m] in the body frame.
+        mount_yaw: direction of the leg's rest pose about body z [rad].
+        coxa, femur, tibia: link lengths [m].
+        q_min, q_max: joint limits ``(q1, q2, q3)`` [rad].
+        coxa_mass, femur_mass, tibia_mass: link masses [kg].
+    """
+
+    name: str
+    mount_in_body: tuple[float, float, float]
+    mount_yaw: float
+    coxa: float = 0.05
+    femur: float = 0.08
+    tibia: float = 0.12
+    q_min: tuple[float, float, float] = (-1.1, -1.4, 0.0)
+    q_max: tuple[float, float, float] = (1.1, 1.4, 2.8)
+    coxa_mass: float = 0.03
+    femur_mass: float = 0.06
+    tibia_mass: float = 0.04
+
+    def __post_init__(self) -> None:
+        field = f"legs.{self.name}"
+        if len(self.mount_in_body) != 3:
+            raise RobotModelError(f"{field}.mount", "must be [x, y, z] in m")
+        for k, v in zip("xyz", self.mount_in_body, strict=True):
+            _finite(f"{field}.mount.{k}", v)
+        _finite(f"{field}.yaw", self.mount_yaw)
+        for attr in ("coxa", "femur", "tibia"):
+            _finite(f"{field}.{attr}", getattr(self, attr), positive=True)
+        for attr in ("coxa_mass", "femur_mass", "tibia_mass"):
+            _finite(f"{field}.{attr}", getattr(self, attr))
+            if getattr(self, attr) < 0:
+                raise RobotModelError(f"{field}.{attr}", "must be >= 0 kg")
+        for i in range(3):
+            _finite(f"{field}.q_min[{i}]", self.q_min[i])
+            _finite(f"{field}.q_max[{i}]", self.q_max[i])
+            if not self.q_min[i] < self.q_max[i]:
+                raise RobotModelError(f"{field}.q_min", f"joint {i}: q_min must be < q_max")
+
+    @property
+    def mass(self) -> float:
+        return self.coxa_mass + self.femur_mass + self.tibia_mass
+
+
+@dataclass(frozen=True)
+class LegArrays:
+    """The legs of a robot as arrays, for vectorised kinematics over all legs at once."""
+
+    mount: Array  # (n, 3) [m]
+    yaw: Array  # (n,) [rad]
+    coxa: Array
+    femur: Array
+    tibia: Array
+    q_min: Array  # (n, 3)
+    q_max: Array
+
+    @classmethod
+    def from_legs(cls, legs: tuple[LegGeometry, ...]) -> LegArrays:
+        return cls(
+            mount=np.array([leg.mount_in_body for leg in legs], dtype=float),
+            yaw=np.array([leg.mount_yaw for leg in legs], dtype=float),
+            coxa=np.array([leg.coxa for leg in legs], dtype=float),
+            femur=np.array([leg.femur for leg in legs], dtype=float),
+            tibia=np.array([leg.tibia for leg in legs], dtype=float),
+            q_min=np.array([leg.q_min for leg in legs], dtype=float),
+            q_max=np.array([leg.q_max for leg in legs], dtype=float),
+        )
+
+    def joint_points(self, q: ArrayLike) -> Array:
+        """Positions in the body frame [m] of coxa joint, femur joint, knee and foot: (n, 4, 3)."""
+        q = np.asarray(q, dtype=float)
+        q1, q2, q3 = q[:, 0], q[:, 1], q[:, 2]
+        heading = self.yaw + q1
+        ch, sh = np.cos(heading), np.sin(heading)
+        rho_femur = self.coxa
+        rho_knee = rho_femur + self.femur * np.cos(q2)
+        z_knee = self.femur * np.sin(q2)
+        rho_foot = rho_knee + self.tibia * np.cos(q2 - q3)
+        z_foot = z_knee + self.tibia * np.sin(q2 - q3)
+        rho = np.stack([np.zeros_like(rho_femur), rho_femur, rho_knee, rho_foot], axis=1)
+        z = np.stack([np.zeros_like(z_knee), np.zeros_like(z_knee), z_knee, z_foot], axis=1)
+        pts = np.stack([rho * ch[:, None], rho * sh[:, None], z], axis=-1)
+        return pts + self.mount[:, None, :]
+
+    def fk(self, q: ArrayLike) -> Array:
+        """Foot positions in the body frame [m], (n, 3), for joint angles ``q`` (n, 3) [rad]."""
+        return self.joint_points(q)[:, 3, :]
+
+    def ik(self, feet_in_body: ArrayLike) -> tuple[Array, NDArray[np.bool_]]:
+        """Joint angles (n, 3) [rad] for foot positions (n, 3) in the body frame.
+
+        Returns the angles and a per-leg flag that is True when the foot is reachable within
+        the joint limits (unreachable legs get the nearest angles, clipped, for display only).
+        """
+        p = np.asarray(feet_in_body, dtype=float) - self.mount
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        x = c * p[:, 0] + s * p[:, 1]
+        y = -s * p[:, 0] + c * p[:, 1]
+        z = p[:, 2]
+        q1 = np.arctan2(y, x)
+        rho = np.hypot(x, y) - self.coxa
+        d2 = rho**2 + z**2
+        cos_q3 = (d2 - self.femur**2 - self.tibia**2) / (2.0 * self.femur * self.tibia)
+        reachable = np.abs(cos_q3) <= 1.0 + 1e-12
+        q3 = np.arccos(np.clip(cos_q3, -1.0, 1.0))
+        q2 = np.arctan2(z, rho) + np.arctan2(
+            self.tibia * np.sin(q3), self.femur + self.tibia * np.cos(q3)
+        )
+        q = np.stack([q1, q2, q3], axis=1)
+        tol = 1e-9
+        within = np.all((q >= self.q_min - tol) & (q <= self.q_max + tol), axis=1)
+        return np.clip(q, self.q_min, self.q_max), reachable & within

@@ -1,0 +1,194 @@
+"""The robot model: a body and n legs in a ring, with references and workspaces."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from freegait.errors import RobotModelError
+from freegait.robot.leg import LegArrays, LegGeometry
+from freegait.robot.workspace import CylinderWorkspaces
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class LegSpec:
+    """A leg with its reference foot position and workspace.
+
+    Attributes:
+        geometry: the leg's mount, links, limits and masses.
+        reference_in_body: reference foot position [m] in the body frame (the workspace centre).
+        workspace_radius: horizontal radius [m] of the cylindrical workspace.
+        workspace_below: depth [m] the foot may reach below the reference height.
+        workspace_above: height [m] the foot may rise above the reference height.
+    """
+
+    geometry: LegGeometry
+    reference_in_body: tuple[float, float, float]
+    workspace_radius: float = 0.05
+    workspace_below: float = 0.06
+    workspace_above: float = 0.08
+
+    def __post_init__(self) -> None:
+        name = f"legs.{self.geometry.name}"
+        if len(self.reference_in_body) != 3 or not all(
+            isinstance(v, (int, float)) and math.isfinite(v) for v in self.reference_in_body
+        ):
+            raise RobotModelError(f"{name}.reference", "must be [x, y, z] finite numbers in m")
+        for attr in ("workspace_radius", "workspace_below", "workspace_above"):
+            value = getattr(self, attr)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise RobotModelError(f"{name}.{attr}", f"must be a finite number > 0 m, got {value!r}")
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """A multi-legged robot: rigid box body and n >= 4 legs ordered as a ring.
+
+    The ring order goes around the body (hexapod: L1 L2 L3 R3 R2 R1), so a leg's two
+    neighbours are the legs before and after it, and alternate legs form the two tripods.
+    The body frame has x forward, y left, z up, origin at the body's geometric centre.
+
+    Attributes:
+        name: model name.
+        legs: the legs in ring order.
+        body_length, body_width, body_height: box dimensions [m].
+        body_mass: body mass [kg] (legs add their own).
+        validate: check reachability of every workspace (skip only in trusted hot paths).
+    """
+
+    name: str
+    legs: tuple[LegSpec, ...]
+    body_length: float = 0.30
+    body_width: float = 0.16
+    body_height: float = 0.05
+    body_mass: float = 1.5
+    validate: bool = field(default=True, compare=False)
+
+    def __post_init__(self) -> None:
+        if len(self.legs) < 4 or len(self.legs) % 2:
+            raise RobotModelError("legs", f"need an even number of legs >= 4, got {len(self.legs)}")
+        names = [leg.geometry.name for leg in self.legs]
+        if len(set(names)) != len(names):
+            raise RobotModelError("legs", f"leg names must be unique, got {names}")
+        for attr in ("body_length", "body_width", "body_height", "body_mass"):
+            value = getattr(self, attr)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise RobotModelError(f"body.{attr.removeprefix('body_')}", f"must be > 0, got {value!r}")
+        arrays = LegArrays.from_legs(tuple(leg.geometry for leg in self.legs))
+        ws = CylinderWorkspaces(
+            centre=np.array([leg.reference_in_body for leg in self.legs], dtype=float),
+            radius=np.array([leg.workspace_radius for leg in self.legs], dtype=float),
+            z_below=np.array([leg.workspace_below for leg in self.legs], dtype=float),
+            z_above=np.array([leg.workspace_above for leg in self.legs], dtype=float),
+        )
+        object.__setattr__(self, "_arrays", arrays)
+        object.__setattr__(self, "_workspaces", ws)
+        if self.validate:
+            self._check_reachable()
+
+    def _check_reachable(self) -> None:
+        ws, arrays = self.workspaces, self.leg_arrays
+        refs = ws.centre
+        for i, leg in enumerate(self.legs):
+            name = f"legs.{leg.geometry.name}"
+            if refs[i, 2] >= leg.geometry.mount_in_body[2]:
+                raise RobotModelError(
+                    f"{name}.reference", "the reference foot must lie below the leg's mount"
+                )
+            _, ok = arrays.ik(refs)
+            if not ok[i]:
+                raise RobotModelError(
+                    f"{name}.reference",
+                    "the leg cannot reach its reference position (it cannot reach the ground)",
+                )
+            samples = ws.boundary_samples(i)
+            for point in samples:
+                trial = refs.copy()
+                trial[i] = point
+                _, ok = arrays.ik(trial)
+                if not ok[i]:
+                    raise RobotModelError(
+                        f"{name}.workspace",
+                        "workspace not reachable by the leg at "
+                        f"({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}) m in the body frame; "
+                        "shrink workspace_radius/below/above or move the reference",
+                    )
+        n = self.n_legs
+        for i in range(n):
+            j = (i + 1) % n
+            gap = np.hypot(*(refs[i, :2] - refs[j, :2])) - ws.radius[i] - ws.radius[j]
+            if gap < 0:
+                raise RobotModelError(
+                    f"legs.{self.legs[i].geometry.name}.workspace",
+                    f"overlaps the workspace of neighbour {self.legs[j].geometry.name} "
+                    f"by {-gap:.3f} m; feet could collide",
+                )
+
+    # ---- derived quantities -------------------------------------------------------------
+    @property
+    def n_legs(self) -> int:
+        return len(self.legs)
+
+    @property
+    def leg_names(self) -> tuple[str, ...]:
+        return tuple(leg.geometry.name for leg in self.legs)
+
+    @property
+    def leg_arrays(self) -> LegArrays:
+        return self._arrays  # type: ignore[attr-defined]
+
+    @property
+    def workspaces(self) -> CylinderWorkspaces:
+        return self._workspaces  # type: ignore[attr-defined]
+
+    @property
+    def references_in_body(self) -> Array:
+        """(n, 3) reference foot positions [m] in the body frame."""
+        return self.workspaces.centre
+
+    @property
+    def neighbours(self) -> NDArray[np.int64]:
+        """(n, 2) indices of each leg's two ring neighbours."""
+        idx = np.arange(self.n_legs)
+        return np.stack([(idx - 1) % self.n_legs, (idx + 1) % self.n_legs], axis=1)
+
+    @property
+    def characteristic_length(self) -> float:
+        """RMS horizontal distance [m] of the reference feet from the body centre."""
+        r = self.references_in_body[:, :2]
+        return float(np.sqrt(np.mean(np.sum(r**2, axis=1))))
+
+    @property
+    def standing_height(self) -> float:
+        """Nominal height [m] of the body centre above flat ground (minus mean reference z)."""
+        return float(-np.mean(self.references_in_body[:, 2]))
+
+    @property
+    def total_mass(self) -> float:
+        return self.body_mass + sum(leg.geometry.mass for leg in self.legs)
+
+    def com_in_body(self, q: ArrayLike) -> Array:
+        """Centre of mass [m] in the body frame for joint angles ``q`` (n, 3) [rad].
+
+        Each link's mass sits at its midpoint; the body's at the origin.
+        """
+        pts = self.leg_arrays.joint_points(q)
+        mid = 0.5 * (pts[:, :-1, :] + pts[:, 1:, :])  # (n, 3 links, 3)
+        m = np.array(
+            [[leg.geometry.coxa_mass, leg.geometry.femur_mass, leg.geometry.tibia_mass]
+             for leg in self.legs]
+        )
+        return np.einsum("nl,nlk->k", m, mid) / self.total_mass
+
+    def fk(self, q: ArrayLike) -> Array:
+        """Foot positions (n, 3) [m] in the body frame for joint angles (n, 3) [rad]."""
+        return self.leg_arrays.fk(q)
+
+    def ik(self, feet_in_body: ArrayLike) -> tuple[Array, NDArray[np.bool_]]:
+        """Joint angles (n, 3) [rad] and reachability flags for feet (n, 3) in the body frame."""
+        return self.leg_arrays.ik(feet_in_body)

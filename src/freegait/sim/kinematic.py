@@ -1,0 +1,120 @@
+"""The kinematic simulator: exact rigid-body stepping with feet fixed where they stand.
+
+Supporting feet stay fixed in the world; the body moves by the rigid motion that carries
+the controller's targets for those feet onto them (a Kabsch fit, exact when the targets are
+a rigid motion of the feet, as the controller's are); every other foot goes where it is
+sent and touches down when it reaches solid ground. A fall is the centre of mass's
+vertical projection leaving the support polygon.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from freegait.controller.types import Action, Sensors
+from freegait.errors import ConfigError, SimulationError
+from freegait.geometry import homogeneous, invert_transform, matrix_to_rpy, transform_points
+from freegait.robot.model import RobotModel
+from freegait.sim.base import GroundTruth
+from freegait.stability import static_margin
+from freegait.terrain import Terrain
+
+Array = NDArray[np.float64]
+
+_CONTACT_TOL = 1e-9  # [m]
+_WORKSPACE_TOL = 1e-6  # [m] slack before a support foot counts as outside its workspace
+
+
+class KinematicSimulator:
+    """Kinematic simulation of a legged robot on a terrain, stepped every ``control_dt`` [s]."""
+
+    def __init__(self, robot: RobotModel, terrain: Terrain, control_dt: float = 0.01) -> None:
+        if not (isinstance(control_dt, (int, float)) and np.isfinite(control_dt) and control_dt > 0):
+            raise ConfigError("control_dt", f"must be a number > 0 s, got {control_dt!r}")
+        self.robot = robot
+        self.terrain = terrain
+        self.dt = float(control_dt)
+        self._action: Action | None = None
+        self._ready = False
+
+    def reset(self, feet_in_body: Array) -> None:
+        """Body level at the origin facing +x, its feet on the ground at ``feet_in_body`` (x, y)."""
+        feet = np.asarray(feet_in_body, dtype=float)
+        ground = self.terrain.ground_height(feet[:, 0], feet[:, 1])
+        if not np.all(np.isfinite(ground)):
+            raise SimulationError("the initial stance puts a foot over a hole")
+        height = float(np.mean(ground - feet[:, 2]))
+        self._body = homogeneous(np.eye(3), (0.0, 0.0, height))
+        self._feet = transform_points(self._body, feet)
+        self._feet[:, 2] = ground
+        self._contact = np.ones(self.robot.n_legs, dtype=bool)
+        self._time = 0.0
+        self._violation = False
+        self._action = None
+        self._ready = True
+
+    def _check(self) -> None:
+        if not self._ready:
+            raise SimulationError("call reset() before using the simulator")
+
+    def observe(self) -> Sensors:
+        self._check()
+        roll, pitch, _ = matrix_to_rpy(self._body[:3, :3])
+        return Sensors(
+            time=self._time,
+            feet_in_body=transform_points(invert_transform(self._body), self._feet),
+            contact=self._contact.copy(),
+            roll=roll,
+            pitch=pitch,
+        )
+
+    def apply(self, action: Action) -> None:
+        self._check()
+        self._action = action
+
+    def step(self) -> None:
+        self._check()
+        action = self._action
+        if action is not None:
+            self._move(action)
+        self._time += self.dt
+
+    def _move(self, action: Action) -> None:
+        targets = np.asarray(action.feet_in_body, dtype=float)
+        planted = self._contact & action.stance
+        if planted.sum() >= 3:
+            world = self._feet[planted]
+            body = targets[planted]
+            wc, bc = world.mean(axis=0), body.mean(axis=0)
+            rotation, _ = Rotation.align_vectors(world - wc, body - bc)
+            r = rotation.as_matrix()
+            self._body = homogeneous(r, wc - r @ bc)
+        free = ~planted
+        moved = transform_points(self._body, targets[free])
+        ground = self.terrain.ground_height(moved[:, 0], moved[:, 1])
+        touching = moved[:, 2] <= ground + _CONTACT_TOL
+        moved[:, 2] = np.where(touching, ground, moved[:, 2])
+        self._feet[free] = moved
+        self._contact[free] = touching
+        feet_in_body = transform_points(invert_transform(self._body), self._feet)
+        outside = self.robot.workspaces.excess(feet_in_body) > _WORKSPACE_TOL
+        self._violation = bool(np.any(~action.reachable) or np.any(outside & self._contact & action.stance))
+
+    def truth(self) -> GroundTruth:
+        self._check()
+        feet_in_body = transform_points(invert_transform(self._body), self._feet)
+        q, _ = self.robot.ik(feet_in_body)
+        com = transform_points(self._body, self.robot.com_in_body(q))
+        margin = static_margin(com, self._feet[self._contact])
+        return GroundTruth(
+            time=self._time,
+            body_to_world=self._body.copy(),
+            feet_in_world=self._feet.copy(),
+            contact=self._contact.copy(),
+            com_in_world=com,
+            stability_margin=margin,
+            fallen=margin < 0.0,
+            workspace_violation=self._violation,
+        )

@@ -1,0 +1,411 @@
+"""Build the MuJoCo model of a :class:`~freegait.robot.RobotModel` on a terrain, via ``MjSpec``.
+
+Everything is generated from the robot model and the terrain object, so there is no second,
+hand-written description of the robot that could drift out of step with the kinematics.
+
+Robot
+    A free-floating box ``torso`` (``body_mass``, box inertia from its dimensions) with an
+    ``imu`` site at the body-frame origin (``framequat``, ``accelerometer``, ``gyro``). Each
+    leg is a chain ``<leg>_coxa -> <leg>_femur -> <leg>_tibia`` of hinge joints
+    ``<leg>_q1 .. <leg>_q3`` that reproduce :meth:`RobotModel.fk` exactly:
+
+    * ``q1``: coxa yaw about the body z axis at ``mount_in_body``; the coxa frame is the body
+      frame turned by ``mount_yaw`` about z, so its x axis is the leg's rest direction;
+    * ``q2``: femur elevation at ``(coxa, 0, 0)`` of the coxa frame about the **-y** axis
+      (positive lifts the femur);
+    * ``q3``: knee at ``(femur, 0, 0)`` of the femur frame about the **+y** axis (positive
+      bends the tibia down), the tibia pointing along its frame's x axis;
+    * the foot site ``<leg>_foot`` is at ``(tibia, 0, 0)`` of the tibia frame: the FK point.
+
+    Links are capsules along the link with the leg's link masses (MuJoCo computes the
+    capsule inertia from the mass, so each link's centre of mass is at its midpoint, as in
+    :meth:`RobotModel.com_in_body`). The foot is a massless sphere of ``foot_radius`` centred
+    on the FK point, so a foot standing on the ground has its FK point ``foot_radius`` above
+    the surface. A touch sensor ``<leg>_touch`` sums the normal force of contacts inside a
+    site sphere of ``1.5 * foot_radius`` around the foot.
+
+Servos
+    One position actuator per joint, ``ctrlrange`` = joint limits, with stiffness ``kp``
+    [N m/rad] and damping ratio ``dampratio`` (MuJoCo turns it into ``kv`` from the joint's
+    inertia at the initial pose), torque limited to ``±torque_limit`` [N m]. Joints have
+    ``armature`` [kg m^2] (reflected rotor inertia of a geared hobby servo, ~ 1e-7 kg m^2
+    rotor x gear ratio ~ 150 squared) and viscous ``damping`` [N m s/rad]. Defaults
+    (``kp = 40``, ``torque_limit = 3``) are those of a mid-size hobby servo (Dynamixel MX-28
+    class, 2.5-3 N m stall) and keep a 2-3 kg robot standing on three legs with a sag of a
+    few milliradians: the femur of a tripod leg carries about ``(m g / 3) * 0.1 m ≈ 0.8 N m``,
+    i.e. 0.02 rad of deflection at ``kp = 40``, well below saturation.
+
+Terrain
+    A MuJoCo ``hfield`` sampled from ``terrain.heightfield`` over ``region`` at
+    ``hfield_resolution`` (default 1 cm). The sample grid is offset by half a resolution
+    (samples at ``(k + 1/2) * resolution``) so that the 1-resolution-wide ramps a heightfield
+    puts at every height discontinuity are centred on the boundaries of cells laid out on
+    a lattice through the origin (forbidden cells have a corner at the origin): the solid
+    region seen by MuJoCo differs from ``terrain.solid`` by at most ``resolution / 2``.
+    Holes are pits ``terrain.hole_depth`` (0.3 m) deep; with 1 cm sampling a 4 cm forbidden
+    cell is a pit 3 cm wide at the floor, 4 cm wide at mid-depth and 5 cm at the rim, into
+    which a 1 cm foot sphere drops. Solid cells are *not* boxes: a box per solid cell would
+    be ~ 10^4 geoms over a 6 m square, while the heightfield gives a near-vertical wall
+    (0.3 m over 1 cm) at a fraction of the collision cost. Step risers become 1 cm ramps.
+
+Contacts and integration
+    ``solref = (0.005, 1)`` (5 ms time constant, critically damped; MuJoCo's floor is two
+    time steps), ``solimp = (0.95, 0.99, 0.001)`` (stiff: ~ 1 mm penetration under load),
+    sliding friction ``friction`` (1.0) on feet and ground, elliptic friction cones with
+    ``impratio = 10`` (the stiff tangential response that stops standing feet from creeping),
+    ``implicitfast`` integrator at ``physics_dt``. Robot geoms collide only with the
+    terrain (no self-collision: neighbouring workspaces are checked not to overlap).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from freegait.errors import ConfigError
+from freegait.robot.model import RobotModel
+
+#: Name of the free-floating body.
+TORSO = "torso"
+#: Name of the terrain heightfield geom.
+TERRAIN_GEOM = "terrain"
+
+# Collision bits: robot geoms (type 2) touch only terrain geoms (affinity 2), never each other.
+_ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
+_TERRAIN_CONTYPE, _TERRAIN_CONAFFINITY = 1, 2
+
+
+@dataclass(frozen=True)
+class PhysicsParams:
+    """Physical parameters of the generated model (see the module docstring for the reasons).
+
+    Attributes:
+        kp: servo stiffness [N m/rad].
+        dampratio: servo damping ratio (1 = critical, from the joint inertia at q = 0).
+        torque_limit: servo torque limit [N m].
+        armature: reflected rotor inertia per joint [kg m^2].
+        joint_damping: viscous joint damping [N m s/rad].
+        friction: sliding friction coefficient of feet and ground.
+        foot_radius: radius [m] of the foot sphere (centred on the FK foot point).
+        solref: contact ``(timeconst [s], dampratio)``.
+        solimp: contact impedance ``(dmin, dmax, width [m])``.
+        impratio: ratio of frictional to normal constraint impedance (elliptic cones).
+    """
+
+    kp: float = 40.0
+    dampratio: float = 1.0
+    torque_limit: float = 3.0
+    armature: float = 0.002
+    joint_damping: float = 0.05
+    friction: float = 1.0
+    foot_radius: float = 0.01
+    solref: tuple[float, float] = (0.005, 1.0)
+    solimp: tuple[float, float, float] = (0.95, 0.99, 0.001)
+    impratio: float = 10.0
+
+    def __post_init__(self) -> None:
+        for name in ("kp", "dampratio", "torque_limit", "friction", "foot_radius", "impratio"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise ConfigError(f"sim.{name}", f"must be a finite number > 0, got {value!r}")
+        for name in ("armature", "joint_damping"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
+                raise ConfigError(f"sim.{name}", f"must be a finite number >= 0, got {value!r}")
+
+
+def _check_region(region: Sequence[float], resolution: float) -> tuple[float, float, float, float]:
+    if len(region) != 4:
+        raise ConfigError("sim.region", f"must be (x_min, x_max, y_min, y_max) in m, got {region!r}")
+    x0, x1, y0, y1 = (float(v) for v in region)
+    if not all(math.isfinite(v) for v in (x0, x1, y0, y1)) or x1 <= x0 or y1 <= y0:
+        raise ConfigError("sim.region", f"need finite x_min < x_max and y_min < y_max, got {region!r}")
+    if not math.isfinite(resolution) or resolution <= 0:
+        raise ConfigError("sim.hfield_resolution", f"must be > 0 m, got {resolution!r}")
+    if min(x1 - x0, y1 - y0) < 2 * resolution:
+        raise ConfigError("sim.region", "must span at least two heightfield samples per axis")
+    n = ((x1 - x0) / resolution + 1) * ((y1 - y0) / resolution + 1)
+    if n > 2.5e7:
+        raise ConfigError(
+            "sim.hfield_resolution",
+            f"{resolution:g} m over the region gives {n:.3g} samples (limit 2.5e7); "
+            "coarsen the resolution or shrink the region",
+        )
+    return x0, x1, y0, y1
+
+
+def _yaw_quat(yaw: float) -> list[float]:
+    return [math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)]
+
+
+def _add_terrain(
+    spec: mujoco.MjSpec,
+    terrain: object,
+    region: tuple[float, float, float, float],
+    resolution: float,
+    friction: float,
+    solref: tuple[float, float],
+    solimp: tuple[float, float, float],
+) -> None:
+    x0, x1, y0, y1 = region
+    # Samples at (k + 1/2) * resolution: ramps centred on lattice boundaries (module doc).
+    half = 0.5 * resolution
+    sx0 = (math.floor((x0 - half) / resolution) + 0.5) * resolution
+    sy0 = (math.floor((y0 - half) / resolution) + 0.5) * resolution
+    sx1 = (math.ceil((x1 - half) / resolution) + 0.5) * resolution
+    sy1 = (math.ceil((y1 - half) / resolution) + 0.5) * resolution
+    hf = terrain.heightfield(sx0, sx1, sy0, sy1, resolution)  # type: ignore[attr-defined]
+    h = np.asarray(hf.heights, dtype=float)
+    if not np.all(np.isfinite(h)):
+        raise ConfigError("terrain", "heightfield has non-finite heights")
+    lo, hi = float(h.min()), float(h.max())
+    span = hi - lo
+    if span < 1e-9:
+        # MuJoCo normalises the data to [0, 1]; a flat field becomes zeros at elevation lo.
+        data = np.zeros_like(h)
+        span = 1e-6
+    else:
+        data = (h - lo) / span
+    asset = spec.add_hfield()
+    asset.name = TERRAIN_GEOM
+    asset.nrow, asset.ncol = hf.ny, hf.nx
+    rx = 0.5 * (hf.x_max - hf.x_min)
+    ry = 0.5 * (hf.y_max - hf.y_min)
+    # size = (radius x, radius y, elevation z, base depth below the lowest sample).
+    asset.size = [rx, ry, span, 0.1]
+    asset.userdata = data.ravel().astype(np.float32).tolist()
+
+    tex = spec.add_texture()
+    tex.name = "ground_tex"
+    tex.type = mujoco.mjtTexture.mjTEXTURE_2D
+    tex.builtin = mujoco.mjtBuiltin.mjBUILTIN_CHECKER
+    tex.width = tex.height = 256
+    tex.rgb1 = [0.62, 0.60, 0.55]
+    tex.rgb2 = [0.45, 0.44, 0.40]
+    mat = spec.add_material()
+    mat.name = "ground_mat"
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "ground_tex"
+    mat.texrepeat = [2.0 * rx / 0.2, 2.0 * ry / 0.2]  # 10 cm checker squares
+    mat.reflectance = 0.05
+
+    geom = spec.worldbody.add_geom()
+    geom.name = TERRAIN_GEOM
+    geom.type = mujoco.mjtGeom.mjGEOM_HFIELD
+    geom.hfieldname = TERRAIN_GEOM
+    geom.pos = [hf.x_min + rx, hf.y_min + ry, lo]
+    geom.material = "ground_mat"
+    geom.contype, geom.conaffinity = _TERRAIN_CONTYPE, _TERRAIN_CONAFFINITY
+    geom.friction = [friction, 0.005, 0.0001]
+    geom.solref = list(solref)
+    geom.solimp = [*solimp, 0.5, 2.0]
+    geom.condim = 3
+
+
+def _robot_geom(body: mujoco.MjsBody, name: str, rgba: Sequence[float],
+                friction: float, solref: tuple[float, float],
+                solimp: tuple[float, float, float]) -> mujoco.MjsGeom:
+    g = body.add_geom()
+    g.name = name
+    g.rgba = list(rgba)
+    g.contype, g.conaffinity = _ROBOT_CONTYPE, _ROBOT_CONAFFINITY
+    g.friction = [friction, 0.005, 0.0001]
+    g.solref = list(solref)
+    g.solimp = [*solimp, 0.5, 2.0]
+    g.condim = 3
+    return g
+
+
+def build_spec(
+    robot: RobotModel,
+    terrain: object,
+    *,
+    region: Sequence[float] = (-3.0, 3.0, -3.0, 3.0),
+    physics_dt: float = 0.002,
+    hfield_resolution: float = 0.01,
+    params: PhysicsParams | None = None,
+) -> mujoco.MjSpec:
+    """The :class:`mujoco.MjSpec` of ``robot`` on ``terrain`` (see :func:`build_model`)."""
+    p = params if params is not None else PhysicsParams()
+    if not isinstance(physics_dt, (int, float)) or not math.isfinite(physics_dt) or physics_dt <= 0:
+        raise ConfigError("sim.physics_dt", f"must be a finite number > 0 s, got {physics_dt!r}")
+    reg = _check_region(region, hfield_resolution)
+
+    spec = mujoco.MjSpec()
+    spec.modelname = f"freegait_{robot.name}"
+    spec.option.timestep = float(physics_dt)
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.option.impratio = p.impratio
+    spec.option.iterations = 50
+    spec.option.ls_iterations = 20
+    spec.compiler.degree = False  # joint ranges in rad
+    spec.compiler.boundmass = 1e-4  # a massless link still gets a valid inertia
+    spec.compiler.boundinertia = 1e-8
+    spec.visual.global_.offwidth = 1280
+    spec.visual.global_.offheight = 960
+    spec.visual.quality.shadowsize = 2048
+
+    sky = spec.add_texture()
+    sky.name = "sky"
+    sky.type = mujoco.mjtTexture.mjTEXTURE_SKYBOX
+    sky.builtin = mujoco.mjtBuiltin.mjBUILTIN_GRADIENT
+    sky.width = sky.height = 256
+    sky.rgb1 = [0.55, 0.70, 0.90]
+    sky.rgb2 = [0.95, 0.95, 1.0]
+
+    light = spec.worldbody.add_light()
+    light.name = "sun"
+    light.pos = [0.0, 0.0, 4.0]
+    light.dir = [0.3, 0.2, -1.0]
+    light.castshadow = True
+    light.diffuse = [0.7, 0.7, 0.7]
+
+    _add_terrain(spec, terrain, reg, hfield_resolution, p.friction, p.solref, p.solimp)
+
+    torso = spec.worldbody.add_body()
+    torso.name = TORSO
+    torso.pos = [0.0, 0.0, robot.standing_height + p.foot_radius]
+    torso.add_freejoint().name = "root"
+    box = _robot_geom(torso, TORSO, (0.25, 0.35, 0.55, 1.0), p.friction, p.solref, p.solimp)
+    box.type = mujoco.mjtGeom.mjGEOM_BOX
+    box.size = [robot.body_length / 2, robot.body_width / 2, robot.body_height / 2]
+    box.mass = robot.body_mass
+    imu = torso.add_site()
+    imu.name = "imu"
+    imu.size = [0.005, 0.005, 0.005]
+    imu.rgba = [1, 0, 0, 0]
+    # A heading marker (visual only): a small box at the front of the body.
+    nose = torso.add_geom()
+    nose.name = "nose"
+    nose.type = mujoco.mjtGeom.mjGEOM_BOX
+    nose.size = [0.01, robot.body_width / 4, robot.body_height / 2 + 0.002]
+    nose.pos = [robot.body_length / 2 - 0.01, 0.0, 0.0]
+    nose.rgba = [0.9, 0.5, 0.1, 1.0]
+    nose.contype = nose.conaffinity = 0
+    nose.mass = 0.0
+
+    link_radius = {"coxa": 0.012, "femur": 0.010, "tibia": 0.008}
+    colours = {"coxa": (0.3, 0.3, 0.3, 1), "femur": (0.75, 0.75, 0.78, 1),
+               "tibia": (0.55, 0.55, 0.6, 1)}
+    for spec_leg in robot.legs:
+        leg = spec_leg.geometry
+        parent = torso
+        links = (
+            ("coxa", 0, leg.coxa, leg.coxa_mass, [0.0, 0.0, 1.0], list(leg.mount_in_body),
+             _yaw_quat(leg.mount_yaw)),
+            ("femur", 1, leg.femur, leg.femur_mass, [0.0, -1.0, 0.0], [leg.coxa, 0.0, 0.0],
+             [1.0, 0.0, 0.0, 0.0]),
+            ("tibia", 2, leg.tibia, leg.tibia_mass, [0.0, 1.0, 0.0], None,
+             [1.0, 0.0, 0.0, 0.0]),
+        )
+        prev_length = 0.0
+        for link, k, length, mass, axis, pos, quat in links:
+            body = parent.add_body()
+            body.name = f"{leg.name}_{link}"
+            body.pos = pos if pos is not None else [prev_length, 0.0, 0.0]
+            body.quat = quat
+            joint = body.add_joint()
+            joint.name = f"{leg.name}_q{k + 1}"
+            joint.type = mujoco.mjtJoint.mjJNT_HINGE
+            joint.axis = axis
+            joint.range = [leg.q_min[k], leg.q_max[k]]
+            joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+            joint.armature = p.armature
+            joint.damping = [p.joint_damping, 0.0, 0.0]  # MuJoCo 4: polynomial coefficients
+            g = _robot_geom(body, f"{leg.name}_{link}", colours[link], p.friction,
+                            p.solref, p.solimp)
+            g.type = mujoco.mjtGeom.mjGEOM_CAPSULE
+            g.fromto = [0.0, 0.0, 0.0, length, 0.0, 0.0]
+            g.size = [link_radius[link], 0.0, 0.0]
+            g.mass = max(mass, 0.0)
+            act = spec.add_actuator()
+            act.name = joint.name
+            act.target = joint.name
+            act.trntype = mujoco.mjtTrn.mjTRN_JOINT
+            act.set_to_position(kp=p.kp, dampratio=p.dampratio)
+            act.ctrlrange = [leg.q_min[k], leg.q_max[k]]
+            act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            act.forcerange = [-p.torque_limit, p.torque_limit]
+            act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+            parent = body
+            prev_length = length
+        foot = _robot_geom(parent, f"{leg.name}_foot", (0.15, 0.15, 0.15, 1), p.friction,
+                           p.solref, p.solimp)
+        foot.type = mujoco.mjtGeom.mjGEOM_SPHERE
+        foot.size = [p.foot_radius, 0.0, 0.0]
+        foot.pos = [leg.tibia, 0.0, 0.0]
+        foot.mass = 0.0
+        site = parent.add_site()
+        site.name = f"{leg.name}_foot"
+        site.pos = [leg.tibia, 0.0, 0.0]
+        site.size = [0.002, 0.002, 0.002]
+        site.rgba = [0, 0, 0, 0]
+        touch = parent.add_site()
+        touch.name = f"{leg.name}_touch"
+        touch.type = mujoco.mjtGeom.mjGEOM_SPHERE
+        touch.pos = [leg.tibia, 0.0, 0.0]
+        touch.size = [1.5 * p.foot_radius, 0.0, 0.0]
+        touch.rgba = [0, 0, 0, 0]
+
+    for spec_leg in robot.legs:
+        name = spec_leg.geometry.name
+        for k in range(3):
+            s = spec.add_sensor()
+            s.name = f"{name}_q{k + 1}_pos"
+            s.type = mujoco.mjtSensor.mjSENS_JOINTPOS
+            s.objtype = mujoco.mjtObj.mjOBJ_JOINT
+            s.objname = f"{name}_q{k + 1}"
+    for spec_leg in robot.legs:
+        name = spec_leg.geometry.name
+        s = spec.add_sensor()
+        s.name = f"{name}_touch"
+        s.type = mujoco.mjtSensor.mjSENS_TOUCH
+        s.objtype = mujoco.mjtObj.mjOBJ_SITE
+        s.objname = f"{name}_touch"
+    for sname, stype in (("imu_quat", mujoco.mjtSensor.mjSENS_FRAMEQUAT),
+                         ("imu_acc", mujoco.mjtSensor.mjSENS_ACCELEROMETER),
+                         ("imu_gyro", mujoco.mjtSensor.mjSENS_GYRO)):
+        s = spec.add_sensor()
+        s.name = sname
+        s.type = stype
+        s.objtype = mujoco.mjtObj.mjOBJ_SITE
+        s.objname = "imu"
+    return spec
+
+
+def build_model(
+    robot: RobotModel,
+    terrain: object,
+    *,
+    region: Sequence[float] = (-3.0, 3.0, -3.0, 3.0),
+    physics_dt: float = 0.002,
+    hfield_resolution: float = 0.01,
+    params: PhysicsParams | None = None,
+) -> mujoco.MjModel:
+    """Compile the MuJoCo model of ``robot`` standing on ``terrain``.
+
+    Args:
+        robot: the robot model (legs, body dimensions and masses).
+        terrain: any object with ``heightfield(x_min, x_max, y_min, y_max, resolution)``
+            returning a :class:`~freegait.terrain.Heightfield` (a
+            :class:`~freegait.terrain.Terrain`).
+        region: ``(x_min, x_max, y_min, y_max)`` [m] of world the heightfield covers.
+        physics_dt: MuJoCo time step [s].
+        hfield_resolution: heightfield sample spacing [m].
+        params: servo, contact and foot parameters (defaults: :class:`PhysicsParams`).
+
+    Names in the compiled model: body/geom ``torso``; bodies ``<leg>_coxa|femur|tibia``;
+    joints and actuators ``<leg>_q1..q3``; sites ``imu``, ``<leg>_foot``, ``<leg>_touch``;
+    sensors ``<leg>_q<k>_pos``, ``<leg>_touch``, ``imu_quat``, ``imu_acc``, ``imu_gyro``;
+    terrain geom ``terrain``.
+    """
+    spec = build_spec(robot, terrain, region=region, physics_dt=physics_dt,
+                      hfield_resolution=hfield_resolution, params=params)
+    return spec.compile()
+
+
+__all__ = ["TERRAIN_GEOM", "TORSO", "PhysicsParams", "build_model", "build_spec"]

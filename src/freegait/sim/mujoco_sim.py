@@ -1,0 +1,283 @@
+"""The MuJoCo simulator: the robot model on a terrain heightfield, position-servoed joints.
+
+The controller sees only the sensors (joint encoders through forward kinematics, foot touch
+sensors, IMU attitude); the ground truth (:meth:`MujocoSimulator.truth`) is for metrics.
+The model itself is described in :mod:`freegait.sim.mujoco_model`.
+
+Determinism: MuJoCo is deterministic for a given model, initial state and control sequence
+on one machine and build, and nothing here draws random numbers, so two simulators built
+with the same arguments and driven by the same actions produce identical trajectories.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from freegait.controller.types import Action, Sensors
+from freegait.errors import ConfigError, SimulationError
+from freegait.geometry import matrix_to_rpy
+from freegait.robot.model import RobotModel
+from freegait.sim.base import GroundTruth
+from freegait.sim.mujoco_model import TERRAIN_GEOM, TORSO, PhysicsParams, build_model
+from freegait.stability import static_margin
+
+Array = NDArray[np.float64]
+
+
+def _positive(field: str, value: object) -> float:
+    if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        raise ConfigError(field, f"must be a finite number > 0, got {value!r}")
+    return float(value)
+
+
+class MujocoSimulator:
+    """A :class:`~freegait.sim.base.Simulator` backed by MuJoCo.
+
+    Args:
+        robot: the robot model.
+        terrain: the ground (a :class:`~freegait.terrain.Terrain`); sampled into the model's
+            heightfield and queried for heights at reset and for the fall test.
+        control_dt: control period [s]; a whole multiple of ``physics_dt``.
+        physics_dt: MuJoCo time step [s].
+        contact_threshold: touch-sensor normal force [N] above which a foot is in contact.
+            0.5 N is ~ 1/8 of a foot's share of the weight of a 2.3 kg hexapod standing on
+            six legs and ~ 1/15 on a tripod: above servo and impact chatter of a swing
+            foot grazing the ground, well below a loaded foot.
+        tilt_limit: body tilt [rad] (angle between body z and world z) beyond which the
+            robot counts as fallen; 0.5 rad (29°) is far beyond any posture the controller
+            commands on the built-in terrains (slopes up to ~ 15°).
+        collapse_fraction: the robot counts as fallen when the body centre is lower than
+            this fraction of ``robot.standing_height`` above the terrain under it.
+        settle_time: time [s] the robot holds its reset joints before time 0 (lets the
+            contacts load and the servos take the weight).
+        workspace_tolerance: distance [m] a stance foot may be outside its workspace
+            before it counts as a workspace violation (servo tracking error under load).
+        region: ``(x_min, x_max, y_min, y_max)`` [m] covered by the heightfield; leaving it
+            counts as fallen (there is no ground outside).
+        hfield_resolution: heightfield spacing [m].
+        params: servo/contact parameters (:class:`~freegait.sim.mujoco_model.PhysicsParams`).
+    """
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        terrain: object,
+        *,
+        control_dt: float = 0.01,
+        physics_dt: float = 0.002,
+        contact_threshold: float = 0.5,
+        tilt_limit: float = 0.5,
+        collapse_fraction: float = 0.5,
+        settle_time: float = 0.5,
+        workspace_tolerance: float = 0.005,
+        region: Sequence[float] = (-3.0, 3.0, -3.0, 3.0),
+        hfield_resolution: float = 0.01,
+        params: PhysicsParams | None = None,
+    ) -> None:
+        control_dt = _positive("sim.control_dt", control_dt)
+        physics_dt = _positive("sim.physics_dt", physics_dt)
+        ratio = control_dt / physics_dt
+        n_sub = round(ratio)
+        if n_sub < 1 or abs(ratio - n_sub) > 1e-9 * max(1.0, ratio):
+            raise ConfigError(
+                "sim.control_dt",
+                f"must be a whole multiple of sim.physics_dt = {physics_dt:g} s, "
+                f"got {control_dt:g} s ({ratio:.6g} physics steps)",
+            )
+        self.contact_threshold = _positive("sim.contact_threshold", contact_threshold)
+        self.tilt_limit = _positive("sim.tilt_limit", tilt_limit)
+        self.collapse_fraction = _positive("sim.collapse_fraction", collapse_fraction)
+        if not isinstance(settle_time, (int, float)) or not math.isfinite(settle_time) \
+                or settle_time < 0:
+            raise ConfigError("sim.settle_time", f"must be a number >= 0 s, got {settle_time!r}")
+        self.settle_time = float(settle_time)
+        if not isinstance(workspace_tolerance, (int, float)) or workspace_tolerance < 0:
+            raise ConfigError("sim.workspace_tolerance", "must be a number >= 0 m")
+        self.workspace_tolerance = float(workspace_tolerance)
+
+        self.robot = robot
+        self.terrain = terrain
+        self.dt = control_dt
+        self.physics_dt = physics_dt
+        self.n_substeps = n_sub
+        self.params = params if params is not None else PhysicsParams()
+        self.model = build_model(robot, terrain, region=region, physics_dt=physics_dt,
+                                 hfield_resolution=hfield_resolution, params=self.params)
+        self.data = mujoco.MjData(self.model)
+        self.region = tuple(float(v) for v in region)
+
+        m = self.model
+        names = robot.leg_names
+        self._torso = m.body(TORSO).id
+        self._torso_geom = m.geom(TORSO).id
+        self._terrain_geom = m.geom(TERRAIN_GEOM).id
+        self._qpos_adr = np.array(
+            [m.jnt_qposadr[m.joint(f"{n}_q{k + 1}").id] for n in names for k in range(3)]
+        )
+        self._qvel_adr = np.array(
+            [m.jnt_dofadr[m.joint(f"{n}_q{k + 1}").id] for n in names for k in range(3)]
+        )
+        self._act = np.array([m.actuator(f"{n}_q{k + 1}").id for n in names for k in range(3)])
+        self._jpos_adr = np.array(
+            [m.sensor_adr[m.sensor(f"{n}_q{k + 1}_pos").id] for n in names for k in range(3)]
+        )
+        self._touch_adr = np.array([m.sensor_adr[m.sensor(f"{n}_touch").id] for n in names])
+        self._quat_adr = int(m.sensor_adr[m.sensor("imu_quat").id])
+        self._foot_sites = np.array([m.site(f"{n}_foot").id for n in names])
+        root = m.joint("root")
+        self._root_qpos = int(m.jnt_qposadr[root.id])
+        self._action: Action | None = None
+        self._reset_done = False
+
+    # ---- Simulator protocol ---------------------------------------------------------------
+    def reset(self, feet_in_body: ArrayLike) -> None:
+        """Place the robot at the origin facing +x with its feet at ``feet_in_body``.
+
+        The body is level at the height where the lowest-clearance foot sphere just touches
+        ``terrain.height`` under it (feet over lower ground hang and land while settling);
+        the joints are the IK of ``feet_in_body`` and are held for ``settle_time``, then
+        the clock is reset to 0.
+        """
+        feet = np.asarray(feet_in_body, dtype=float)
+        n = self.robot.n_legs
+        if feet.shape != (n, 3) or not np.all(np.isfinite(feet)):
+            raise ConfigError("reset.feet_in_body", f"must be a finite ({n}, 3) array in m")
+        q, ok = self.robot.ik(feet)
+        if not np.all(ok):
+            bad = [self.robot.leg_names[i] for i in np.flatnonzero(~ok)]
+            raise ConfigError("reset.feet_in_body", f"unreachable for legs {', '.join(bad)}")
+        ground = np.asarray(self.terrain.height(feet[:, 0], feet[:, 1]), dtype=float)  # type: ignore[attr-defined]
+        z = float(np.max(ground - feet[:, 2])) + self.params.foot_radius + 1e-4
+        m, d = self.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[self._root_qpos:self._root_qpos + 7] = [0.0, 0.0, z, 1.0, 0.0, 0.0, 0.0]
+        d.qpos[self._qpos_adr] = q.ravel()
+        d.ctrl[self._act] = q.ravel()
+        mujoco.mj_forward(m, d)
+        for _ in range(round(self.settle_time / self.physics_dt)):
+            mujoco.mj_step(m, d)
+        d.time = 0.0
+        mujoco.mj_forward(m, d)
+        self._action = None
+        self._reset_done = True
+
+    def observe(self) -> Sensors:
+        """Sensor readings: encoders -> FK, touch sensors -> contact, IMU -> roll, pitch."""
+        self._require_reset()
+        d = self.data
+        q = d.sensordata[self._jpos_adr].reshape(-1, 3)
+        touch = d.sensordata[self._touch_adr]
+        quat = d.sensordata[self._quat_adr:self._quat_adr + 4]
+        mat = np.empty(9)
+        mujoco.mju_quat2Mat(mat, quat / np.linalg.norm(quat))
+        roll, pitch, _ = matrix_to_rpy(mat.reshape(3, 3))
+        return Sensors(
+            time=float(d.time),
+            feet_in_body=self.robot.fk(q),
+            contact=touch > self.contact_threshold,
+            roll=roll,
+            pitch=pitch,
+        )
+
+    def apply(self, action: Action) -> None:
+        """Set the servo targets to ``action.joints`` (clipped to the joint limits)."""
+        self._require_reset()
+        joints = np.asarray(action.joints, dtype=float)
+        n = self.robot.n_legs
+        if joints.shape != (n, 3) or not np.all(np.isfinite(joints)):
+            raise SimulationError(f"action.joints must be a finite ({n}, 3) array, "
+                                  f"got shape {joints.shape}")
+        self.data.ctrl[self._act] = joints.ravel()
+        self._action = action
+
+    def step(self) -> None:
+        """Advance ``control_dt``: ``control_dt / physics_dt`` MuJoCo steps."""
+        self._require_reset()
+        m, d = self.model, self.data
+        for _ in range(self.n_substeps):
+            mujoco.mj_step(m, d)
+        if not np.all(np.isfinite(d.qpos)):
+            raise SimulationError(f"MuJoCo state diverged at t = {d.time:.3f} s")
+
+    def truth(self) -> GroundTruth:
+        """Ground truth of the current state."""
+        self._require_reset()
+        d = self.data
+        pose = self.body_to_world()
+        feet = d.site_xpos[self._foot_sites].copy()
+        contact = d.sensordata[self._touch_adr] > self.contact_threshold
+        com = d.subtree_com[self._torso].copy()
+        margin = static_margin(com, feet[contact]) if np.any(contact) else -math.inf
+        feet_in_body = (feet - pose[:3, 3]) @ pose[:3, :3]
+        if self._action is None:
+            reachable_ok = True
+            stance = contact
+        else:
+            reachable_ok = bool(np.all(self._action.reachable))
+            stance = np.asarray(self._action.stance, dtype=bool)
+        inside = self.robot.workspaces.excess(feet_in_body) <= self.workspace_tolerance
+        violation = (not reachable_ok) or bool(np.any(stance & ~inside))
+        return GroundTruth(
+            time=float(d.time),
+            body_to_world=pose,
+            feet_in_world=feet,
+            contact=contact,
+            com_in_world=com,
+            stability_margin=float(margin),
+            fallen=self.fallen(),
+            workspace_violation=violation,
+        )
+
+    # ---- extras ---------------------------------------------------------------------------
+    def body_to_world(self) -> Array:
+        """4x4 pose of the body frame in the world."""
+        t = np.eye(4)
+        t[:3, :3] = self.data.xmat[self._torso].reshape(3, 3)
+        t[:3, 3] = self.data.xpos[self._torso]
+        return t
+
+    def tilt(self) -> float:
+        """Angle [rad] between the body z axis and the world z axis."""
+        return float(np.arccos(np.clip(self.data.xmat[self._torso][8], -1.0, 1.0)))
+
+    def body_touches_ground(self) -> bool:
+        """Whether the body box is in contact with the terrain."""
+        d = self.data
+        if d.ncon == 0:
+            return False
+        pairs = d.contact.geom[: d.ncon]
+        return bool(np.any(
+            ((pairs[:, 0] == self._torso_geom) & (pairs[:, 1] == self._terrain_geom))
+            | ((pairs[:, 1] == self._torso_geom) & (pairs[:, 0] == self._terrain_geom))
+        ))
+
+    def fallen(self) -> bool:
+        """Body on the ground, tilted beyond ``tilt_limit``, collapsed, or off the region."""
+        x, y, z = self.data.xpos[self._torso]
+        x0, x1, y0, y1 = self.region
+        if not (x0 <= x <= x1 and y0 <= y <= y1):
+            return True
+        ground = float(np.asarray(self.terrain.height(x, y)))  # type: ignore[attr-defined]
+        collapsed = z - ground < self.collapse_fraction * self.robot.standing_height
+        return collapsed or self.tilt() > self.tilt_limit or self.body_touches_ground()
+
+    def joint_positions(self) -> Array:
+        """True joint angles (n, 3) [rad]."""
+        return self.data.qpos[self._qpos_adr].reshape(-1, 3).copy()
+
+    def state(self) -> Array:
+        """The full physical state ``[time, qpos, qvel, act]`` (for determinism checks)."""
+        d = self.data
+        return np.concatenate([[d.time], d.qpos, d.qvel, d.act])
+
+    def _require_reset(self) -> None:
+        if not self._reset_done:
+            raise SimulationError("call reset(feet_in_body) before using the simulator")
+
+
+__all__ = ["MujocoSimulator"]
