@@ -18,7 +18,8 @@ Array = NDArray[np.float64]
 
 def convex_hull(points_xy: ArrayLike) -> Array:
     """Counter-clockwise convex hull (m, 2) of planar points (k, 2); collinear points dropped."""
-    pts = np.unique(np.asarray(points_xy, dtype=float).reshape(-1, 2), axis=0)
+    pts = np.asarray(points_xy, dtype=float).reshape(-1, 2)
+    pts = pts[np.lexsort((pts[:, 1], pts[:, 0]))]
     if len(pts) <= 2:
         return pts
 
@@ -79,13 +80,16 @@ def static_margin(com: ArrayLike, feet: ArrayLike, gravity: ArrayLike = (0.0, 0.
         feet: (k, 3) supporting feet, in the same frame.
         gravity: gravity direction in that frame (need not be unit).
     """
-    g = np.asarray(gravity, dtype=float)
-    g = g / np.linalg.norm(g)
-    # Orthonormal basis (e1, e2) of the plane normal to gravity.
-    helper = np.array([1.0, 0.0, 0.0]) if abs(g[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    e1 = np.cross(g, helper)
-    e1 /= np.linalg.norm(e1)
-    e2 = np.cross(g, e1)
+    gx, gy, gz = (float(c) for c in gravity)
+    norm = (gx * gx + gy * gy + gz * gz) ** 0.5
+    gx, gy, gz = gx / norm, gy / norm, gz / norm
+    # Orthonormal basis (e1, e2) of the plane normal to gravity: e1 = g x ex (or g x ey).
+    if abs(gx) < 0.9:
+        e1 = np.array([0.0, gz, -gy])
+    else:
+        e1 = np.array([-gz, 0.0, gx])
+    e1 /= float(np.sqrt(e1 @ e1))
+    e2 = np.array([gy * e1[2] - gz * e1[1], gz * e1[0] - gx * e1[2], gx * e1[1] - gy * e1[0]])
     basis = np.stack([e1, e2], axis=1)
     f = np.asarray(feet, dtype=float).reshape(-1, 3)
     if len(f) == 0:

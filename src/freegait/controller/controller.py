@@ -104,6 +104,8 @@ class FreeGaitController:
         self._escape_until: float | None = None
         self._stuck_time = 0.0
         self._unload: int | None = None
+        self._odom = np.eye(3)  # planar body pose in the odometry frame (SE(2))
+        self._path_start = np.eye(3)
         self._command = None
 
     @property
@@ -143,8 +145,9 @@ class FreeGaitController:
         gravity = self._gravity(obs.sensors.roll, obs.sensors.pitch)
 
         touched = self._touchdowns(obs)
-        lifted = self._lift_legs(t, gravity)
-        transform, progressing, blocked = self._balance(dt, gravity, lifted)
+        com = self._com(self._feet)
+        self._lift_legs(t, gravity, com)
+        transform, progressing, blocked = self._balance(dt, gravity, com)
 
         moving = self._rate > 0.0
         stepping = bool(self._swings)
@@ -166,6 +169,7 @@ class FreeGaitController:
 
         stance = self._stance
         self._feet[stance] = transform_points(transform, self._feet[stance])
+        self._odom = self._odom @ _planar_inverse(transform)
         for leg, swing in list(self._swings.items()):
             swing.move_with_body(transform)
             if advance(swing, leg, dt, self._limits):
@@ -183,6 +187,7 @@ class FreeGaitController:
     def _set_command(self, command: DrivingCommand) -> None:
         """Recompute gamma and the AEPs; retarget legs already swinging."""
         self._command = command
+        self._path_start = self._odom.copy()
         self._twist = command.twist(self._length)
         self._rate = command.progress_rate_limit(self._length, self.config.speed)
         if command.is_stop:
@@ -217,7 +222,7 @@ class FreeGaitController:
             return np.hypot(*(self._feet[:, :2] - self._refs[:, :2]).T)
         return lag(self._feet[:, :2], self._refs[:, :2], self._twist)
 
-    def _lift_legs(self, t: float, gravity: Array) -> list[int]:
+    def _lift_legs(self, t: float, gravity: Array, com: Array) -> list[int]:
         cfg = self.config
         lags = self._lags()
         distance = np.hypot(*(self._aep[:, :2] - self._feet[:, :2]).T)
@@ -237,7 +242,6 @@ class FreeGaitController:
         if not ready.any():
             self._unload = None
             return []
-        com = self._com(self._feet)
 
         def margin(support: NDArray[np.bool_]) -> float:
             return static_margin(com, self._feet[support], gravity)
@@ -300,7 +304,7 @@ class FreeGaitController:
         q, _ = self.robot.ik(feet)
         return self.robot.com_in_body(q)
 
-    def _balance(self, dt: float, gravity: Array, lifted: list[int]) -> tuple[Array, bool, bool]:
+    def _balance(self, dt: float, gravity: Array, com: Array) -> tuple[Array, bool, bool]:
         """The body step of this tick as the rigid transform of the supporting feet.
 
         Returns ``(transform, progressing, blocked)``: whether the planar motion moved the
@@ -325,10 +329,7 @@ class FreeGaitController:
         posture_rot = rot_y(dpitch) @ rot_x(droll)
 
         planar_rot, planar_shift = np.eye(3), np.zeros(3)
-        unload = self._unload
-        if unload is not None and not self._swings:
-            planar_shift = self._unload_shift(unload, gravity, dt)
-        elif self._escape_until is not None or cfg.balance == "free":
+        if self._escape_until is not None or cfg.balance == "free":
             g6 = free_gradient(feet, self._refs)
             h6 = free_curvature(feet)
             lim = np.array([cfg.speed, cfg.speed, cfg.yaw_rate]) * dt
@@ -340,12 +341,15 @@ class FreeGaitController:
             du = float(rate_limited_step(np.array([gu]), np.array([hu]), np.array([self._rate * dt]), gain)[0])
             theta, shift = planar_exp(self._twist, -du)
             planar_rot, planar_shift = rot_z(theta), np.array([shift[0], shift[1], 0.0])
+        if self._unload is not None and not self._swings:
+            planar_shift = planar_shift + self._unload_shift(self._unload, com, dt)
+        elif cfg.balance == "trajectory" and self._escape_until is None and self._rate > 0.0:
+            planar_shift = planar_shift + self._path_return(dt)
 
         wanted = float(np.hypot(*planar_shift[:2])) + self._length * abs(
             np.arctan2(planar_rot[1, 0], planar_rot[0, 0])
         )
         before_excess = self._ws.excess(feet)[stance]
-        com = self._com(feet)
         before_margin = static_margin(com, support, gravity)
         for scale in (1.0, 0.5, 0.25, 0.125, 0.0):
             transform = self._compose(dz, posture_rot, planar_rot, planar_shift, scale)
@@ -383,7 +387,35 @@ class FreeGaitController:
         margin = static_margin(com, moved[stance], transform[:3, :3] @ gravity)
         return margin >= self.config.min_margin or margin >= before_margin - 1e-12
 
-    def _unload_shift(self, leg: int, gravity: Array, dt: float) -> Array:
+    def _path_return(self, dt: float) -> Array:
+        """Feet shift that brings the body back onto the commanded path.
+
+        Trajectory balance keeps the body on its arc; only a deadlock escape or an unloading
+        sway can leave it, and this term returns the body to the arc afterwards, at half the
+        speed limit. The path is the command's arc from the body pose where it began,
+        followed by odometry of the controller's own body motions.
+        """
+        rel = np.linalg.inv(self._path_start) @ self._odom
+        p = rel[:2, 2]
+        vx, vy, omega = self._twist
+        if abs(omega) * 1e3 < np.hypot(vx, vy):
+            direction = np.array([vx, vy]) / np.hypot(vx, vy)
+            closest = (p @ direction) * direction
+        elif np.hypot(vx, vy) < 1e-9:
+            closest = np.zeros(2)
+        else:
+            centre = np.array([-vy, vx]) / omega
+            radial = p - centre
+            dist = float(np.hypot(*radial))
+            closest = centre + radial * (np.hypot(*centre) / dist) if dist > 1e-12 else p
+        deviation = rel[:2, :2].T @ (p - closest)
+        size = float(np.hypot(*deviation))
+        if size < 1e-6:
+            return np.zeros(3)
+        step = min(size, 0.5 * self.config.speed * dt)
+        return np.array([deviation[0], deviation[1], 0.0]) * (step / size)
+
+    def _unload_shift(self, leg: int, com: Array, dt: float) -> Array:
         """Shift the body toward the centroid of the support left when ``leg`` lifts.
 
         Used only when a leg may step but its lift would leave the robot unstable (on four
@@ -392,10 +424,25 @@ class FreeGaitController:
         support = self._stance.copy()
         support[leg] = False
         centroid = self._feet[support].mean(axis=0)
-        com = self._com(self._feet)
         offset = centroid[:2] - com[:2]
+        # Never sway backwards along the motion: that would undo the progress just made
+        # and push the feet that stepped last out of their workspaces.
+        heading = self._twist[:2]
+        speed = float(np.hypot(*heading))
+        if speed > 1e-9 and self._rate > 0.0:
+            along = float(offset @ heading) / speed**2
+            if along < 0.0:
+                offset = offset - along * heading
         dist = float(np.hypot(*offset))
         if dist < 1e-9:
             return np.zeros(3)
         step = min(dist, self.config.speed * dt)
         return -np.array([offset[0], offset[1], 0.0]) * (step / dist)
+
+
+def _planar_inverse(feet_transform: Array) -> Array:
+    """Planar (SE(2)) body motion that a 4x4 feet transform implies: its inverse, yaw and x-y."""
+    yaw = np.arctan2(feet_transform[1, 0], feet_transform[0, 0])
+    c, s = np.cos(yaw), np.sin(yaw)
+    tx, ty = feet_transform[0, 3], feet_transform[1, 3]
+    return np.array([[c, s, -(c * tx + s * ty)], [-s, c, -(-s * tx + c * ty)], [0.0, 0.0, 1.0]])
