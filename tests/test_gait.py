@@ -1,0 +1,37 @@
+import numpy as np
+
+from freegait.controller.gait import choose_lifts, neighbour_winners
+
+NB = np.array([[5, 1], [0, 2], [1, 3], [2, 4], [3, 5], [4, 0]])
+
+
+def test_alternate_legs_win_and_ties_break_by_index():
+    lags = np.array([0.05, -0.05, 0.05, -0.05, 0.05, -0.05])
+    stance = np.ones(6, dtype=bool)
+    assert neighbour_winners(lags, stance, NB).tolist() == [1, 0, 1, 0, 1, 0]
+    equal = neighbour_winners(np.zeros(6), stance, NB)
+    assert equal.tolist() == [1, 0, 0, 0, 0, 0]
+
+
+def test_swinging_neighbour_blocks():
+    lags = np.array([0.05, -0.05, 0.05, -0.05, 0.05, -0.05])
+    stance = np.ones(6, dtype=bool)
+    stance[1] = False
+    win = neighbour_winners(lags, stance, NB)
+    assert not win[0] and not win[2] and win[4]
+
+
+def test_choose_lifts_respects_stability_and_order():
+    lags = np.array([0.05, 0.0, 0.04, 0.0, 0.03, 0.0])
+    candidates = np.array([1, 0, 1, 0, 1, 0], dtype=bool)
+    stance = np.ones(6, dtype=bool)
+    calls = []
+
+    def margin(support):
+        calls.append(support.copy())
+        return 0.05 if support.sum() >= 4 else 0.0  # stable only on four legs or more
+
+    lifted = choose_lifts(candidates, lags, stance, margin, required_margin=0.02)
+    # Most lagging first; each accepted lift shrinks the support the next is checked on.
+    assert lifted == [0, 2]
+    assert [int(c.sum()) for c in calls] == [5, 4, 3]

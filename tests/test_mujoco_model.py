@@ -1,0 +1,132 @@
+"""The generated MuJoCo model: compiles, has the robot's masses, limits and kinematics, and
+its heightfield reproduces the terrain (including holes)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+from freegait.errors import ConfigError  # noqa: E402
+from freegait.robot import builtin_robot  # noqa: E402
+from freegait.sim.mujoco_model import PhysicsParams, build_model  # noqa: E402
+from freegait.terrain import make_terrain  # noqa: E402
+
+ROBOTS = ("hexapod", "octopod", "quadruped")
+SMALL = (-1.0, 1.0, -1.0, 1.0)
+
+
+def _set_joints(model, data, robot, q):
+    for i, leg in enumerate(robot.legs):
+        for k in range(3):
+            j = model.joint(f"{leg.geometry.name}_q{k + 1}")
+            data.qpos[model.jnt_qposadr[j.id]] = q[i, k]
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_model_compiles_with_robot_masses_and_limits(name):
+    robot = builtin_robot(name)
+    m = build_model(robot, make_terrain("flat"), region=SMALL)
+    n = robot.n_legs
+    assert m.nu == 3 * n
+    assert m.njnt == 3 * n + 1  # legs plus the free joint
+    assert m.body_mass.sum() == pytest.approx(robot.total_mass, rel=1e-9)
+    assert m.body("torso").mass[0] == pytest.approx(robot.body_mass)
+    for leg in robot.legs:
+        g = leg.geometry
+        for k in range(3):
+            jid = m.joint(f"{g.name}_q{k + 1}").id
+            np.testing.assert_allclose(m.jnt_range[jid], [g.q_min[k], g.q_max[k]])
+            aid = m.actuator(f"{g.name}_q{k + 1}").id
+            np.testing.assert_allclose(m.actuator_ctrlrange[aid], [g.q_min[k], g.q_max[k]])
+        assert m.body(f"{g.name}_tibia").mass[0] == pytest.approx(g.tibia_mass)
+    p = PhysicsParams()
+    np.testing.assert_allclose(m.actuator_forcerange, [[-p.torque_limit, p.torque_limit]] * m.nu)
+    assert m.opt.timestep == 0.002
+    assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_foot_sites_match_robot_fk(name):
+    robot = builtin_robot(name)
+    m = build_model(robot, make_terrain("flat"), region=SMALL)
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(3)
+    arr = robot.leg_arrays
+    for _ in range(20):
+        q = arr.q_min + rng.random(arr.q_min.shape) * (arr.q_max - arr.q_min)
+        d.qpos[:3] = rng.normal(size=3)
+        quat = rng.normal(size=4)
+        d.qpos[3:7] = quat / np.linalg.norm(quat)
+        _set_joints(m, d, robot, q)
+        mujoco.mj_kinematics(m, d)
+        tb = m.body("torso").id
+        R, p = d.xmat[tb].reshape(3, 3), d.xpos[tb]
+        feet = np.array([d.site(f"{leg.geometry.name}_foot").xpos for leg in robot.legs])
+        np.testing.assert_allclose((feet - p) @ R, robot.fk(q), atol=1e-9)
+        knees = np.array([d.body(f"{leg.geometry.name}_tibia").xpos for leg in robot.legs])
+        np.testing.assert_allclose((knees - p) @ R, arr.joint_points(q)[:, 2], atol=1e-9)
+
+
+def _ray_heights(m, xs, ys):
+    d = mujoco.MjData(m)
+    d.qpos[2] = 50.0  # robot out of the way, above the ray origins
+    mujoco.mj_forward(m, d)
+    gid = np.zeros(1, dtype=np.int32)
+    out = []
+    for x, y in zip(xs, ys, strict=True):
+        dist = mujoco.mj_ray(m, d, np.array([x, y, 5.0]), np.array([0.0, 0.0, -1.0]),
+                             None, 1, -1, gid)
+        out.append(5.0 - dist)
+    return np.array(out)
+
+
+def test_heightfield_reproduces_rough_terrain():
+    terrain = make_terrain("rough", amplitude=0.04, wavelength=0.3, seed=2)
+    m = build_model(builtin_robot("hexapod"), terrain, region=SMALL)
+    rng = np.random.default_rng(0)
+    xs, ys = rng.uniform(-0.95, 0.95, size=(2, 200))
+    np.testing.assert_allclose(_ray_heights(m, xs, ys), terrain.height(xs, ys), atol=1e-3)
+
+
+def test_heightfield_holes_are_pits():
+    terrain = make_terrain("forbidden_cells", cell=0.04, density=0.3, seed=5)
+    m = build_model(builtin_robot("hexapod"), terrain, region=SMALL)
+    c = 0.04
+    i = np.arange(-20, 20)
+    cx, cy = np.meshgrid((i + 0.5) * c, (i + 0.5) * c)
+    cx, cy = cx.ravel(), cy.ravel()
+    solid = terrain.solid(cx, cy)
+    assert 0 < np.count_nonzero(~solid) < len(solid)
+    # Cell centres, and points 0.6 cm inside each cell's edges: pits where not solid.
+    for dx, dy in ((0.0, 0.0), (0.014, 0.0), (0.0, -0.014), (-0.014, 0.014)):
+        h = _ray_heights(m, cx + dx, cy + dy)
+        np.testing.assert_allclose(h, terrain.height(cx + dx, cy + dy), atol=1e-6)
+    assert np.all(_ray_heights(m, cx[~solid], cy[~solid]) < -0.29)
+
+
+def test_flat_terrain_at_height():
+    terrain = make_terrain("flat", height=0.07)
+    m = build_model(builtin_robot("quadruped"), terrain, region=SMALL)
+    np.testing.assert_allclose(_ray_heights(m, [0.0, 0.5, -0.9], [0.0, -0.3, 0.9]), 0.07,
+                               atol=1e-6)
+
+
+def test_bad_parameters_raise_config_error():
+    robot, terrain = builtin_robot("hexapod"), make_terrain("flat")
+    with pytest.raises(ConfigError) as e:
+        build_model(robot, terrain, region=(1.0, -1.0, -1.0, 1.0))
+    assert e.value.field == "sim.region"
+    with pytest.raises(ConfigError) as e:
+        build_model(robot, terrain, physics_dt=-0.001)
+    assert e.value.field == "sim.physics_dt"
+    with pytest.raises(ConfigError) as e:
+        build_model(robot, terrain, hfield_resolution=1e-5)
+    assert e.value.field == "sim.hfield_resolution"
+    with pytest.raises(ConfigError) as e:
+        PhysicsParams(kp=-1.0)
+    assert e.value.field == "sim.kp"
+    assert math.isfinite(PhysicsParams().kp)
