@@ -31,8 +31,10 @@ class ControllerConfig:
         attitude_rate: largest rate [rad/s] of body roll and pitch changes.
         yaw_rate: largest yaw rate [rad/s] of trajectory-free balance.
         balance_time_constant: time constant [s] of the balance's approach to its minimum.
-        search_radius: furthest offset [m] from the intended AEP where footholds are tried.
+        search_radius: furthest offset [m] from the intended AEP where footholds are tried
+            (candidates outside the workspace are dropped; the default spans a workspace).
         search_rings: rings of candidate footholds within ``search_radius``.
+        hole_clearance: candidates closer than this [m] to a refused spot are tried last.
         deadlock_time: time [s] the progress is blocked with no step before the controller
             escapes by trajectory-free balance (paper section 5.2).
         escape_time: longest time [s] of one trajectory-free escape.
@@ -52,8 +54,9 @@ class ControllerConfig:
     attitude_rate: float = 0.6
     yaw_rate: float = 1.0
     balance_time_constant: float = 0.02
-    search_radius: float = 0.035
-    search_rings: int = 3
+    search_radius: float = 0.12
+    search_rings: int = 10
+    hole_clearance: float = 0.03
     deadlock_time: float = 0.5
     escape_time: float = 1.5
 

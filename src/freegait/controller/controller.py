@@ -277,9 +277,18 @@ class FreeGaitController:
         pts[:, :2] = intended[:2] + self._pattern
         pts[:, 2] = intended[2]
         ok = self._ws.horizontal_excess(np.broadcast_to(pts[:, None, :], (len(pts), self.robot.n_legs, 3)))[:, leg] <= -_INSIDE
+        # A refused spot says the ground is likely missing around it too: candidates clear of
+        # every refused spot by hole_clearance come first, then those merely not on one.
+        near = np.full(len(pts), np.inf)
         for bad in refused:
-            ok &= np.hypot(*(pts[:, :2] - bad[:2]).T) > 0.6 * self._spacing
-        return pts[ok]
+            near = np.minimum(near, np.hypot(*(pts[:, :2] - bad[:2]).T))
+        clear = ok & (near > self.config.hole_clearance)
+        close = ok & ~clear & (near > 0.3 * self.config.hole_clearance)
+        return np.concatenate([pts[clear], pts[close]])
+
+    def _reachable_foothold(self, leg: int, point: Array) -> bool:
+        centre = self._ws.centre[leg]
+        return bool(np.hypot(*(point[:2] - centre[:2])) <= self._ws.radius[leg] - _INSIDE)
 
     def _refuse(self, leg: int, swing: Swing) -> None:
         """No ground under the foot: remember the spot and try the next foothold."""
@@ -288,11 +297,21 @@ class FreeGaitController:
         swing.refused.append(swing.foot.copy())
         if len(swing.candidates):
             swing.candidates = self._candidates(leg, swing.intended, swing.refused)
+            if not len(swing.candidates) and not self._reachable_foothold(leg, swing.liftoff):
+                # The body moved on and the lift-off point is out of reach: search anew.
+                swing.refused = [swing.foot.copy()]
+                swing.candidates = self._candidates(leg, swing.intended, swing.refused)
         else:
             # Even the lift-off point was refused (the ground changed): start the search anew.
             swing.refused = [swing.foot.copy()]
             swing.candidates = self._candidates(leg, swing.intended, [])
-        swing.restart()
+        # Out of a hole, the foot need only clear the surrounding ground, which is at about
+        # the reference height, before it moves to the next candidate.
+        swing.apex_z = min(
+            max(swing.liftoff[2], self._refs[leg, 2]) + 0.5 * self.config.step_height,
+            self._limits.top_z[leg],
+        )
+        swing.restart(retry=True)
 
     # ---- body -----------------------------------------------------------------------------
     @staticmethod

@@ -58,6 +58,7 @@ class Swing:
         retries: refused footholds in this swing.
         elapsed: time [s] since lift-off.
         phase_time: time [s] since the current phase began.
+        retrying: this attempt follows a refused foothold.
     """
 
     foot: Array
@@ -69,16 +70,22 @@ class Swing:
     retries: int = 0
     elapsed: float = 0.0
     phase_time: float = 0.0
+    retrying: bool = False
     refused: list[Array] = field(default_factory=list)
 
     def set_phase(self, phase: SwingPhase) -> None:
         self.phase = phase
         self.phase_time = 0.0
 
-    def restart(self) -> None:
-        """Begin a new attempt: lift again, with the swing timing started afresh."""
+    def restart(self, retry: bool = False) -> None:
+        """Begin a new attempt: lift again, with the swing timing started afresh.
+
+        A retry out of a hole moves only once clear of the ground, then straight to the
+        next candidate at the nominal transfer speed (it is a short hop, not a step).
+        """
         self.set_phase(SwingPhase.LIFT)
         self.elapsed = 0.0
+        self.retrying = retry
 
     @property
     def target(self) -> Array:
@@ -131,7 +138,11 @@ class SwingLimits:
 
 
 def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
-    """Move a swing foot by one tick. Returns True when lowering reached the workspace bottom."""
+    """Move a swing foot by one tick.
+
+    Returns True when the foot has stood a whole tick at the bottom of its workspace without
+    sensing contact: the ground refused it.
+    """
     foot = swing.foot
     swing.elapsed += dt
     swing.phase_time += dt
@@ -139,20 +150,24 @@ def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
         foot[2] = min(foot[2] + limits.vertical_speed * dt, swing.apex_z)
         if foot[2] >= swing.apex_z - 1e-9:
             swing.set_phase(SwingPhase.TRANSFER)
-    elif swing.phase is SwingPhase.LOWER:
+    at_bottom = swing.phase is SwingPhase.LOWER and foot[2] <= limits.bottom_z[leg] + 1e-9
+    if swing.phase is SwingPhase.LOWER:
         foot[2] = max(foot[2] - limits.vertical_speed * dt, limits.bottom_z[leg])
-    if swing.elapsed > limits.xy_start:
+    moves = swing.phase is not SwingPhase.LIFT if swing.retrying else swing.elapsed > limits.xy_start
+    if moves:
         delta = swing.target[:2] - foot[:2]
         dist = float(np.hypot(*delta))
         time_left = limits.xy_end - swing.elapsed + dt
         speed = limits.horizontal_speed
-        if time_left > dt:
+        if time_left > dt and not swing.retrying:
             speed = max(speed, dist / time_left)
         step = speed * dt
         foot[:2] = swing.target[:2] if dist <= step else foot[:2] + delta * (step / dist)
-        if swing.phase is SwingPhase.TRANSFER and swing.elapsed >= limits.lower_start - 1e-9:
+        due = swing.retrying or swing.elapsed >= limits.lower_start - 1e-9
+        if swing.phase is SwingPhase.TRANSFER and due:
             # Lower once the foot will be over its target by the time it reaches the ground.
             lower_time = (foot[2] - limits.bottom_z[leg]) / limits.vertical_speed
             if dist - step <= speed * max(lower_time, dt):
                 swing.set_phase(SwingPhase.LOWER)
-    return swing.phase is SwingPhase.LOWER and foot[2] <= limits.bottom_z[leg] + 1e-9
+    # Refused only after a whole tick at the bottom, so a contact made there is sensed first.
+    return at_bottom
