@@ -11,12 +11,12 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from freegait.controller.types import Action  # noqa: E402
-from freegait.errors import ConfigError, SimulationError  # noqa: E402
-from freegait.geometry import matrix_to_rpy  # noqa: E402
-from freegait.robot import builtin_robot  # noqa: E402
-from freegait.sim.mujoco_sim import MujocoSimulator  # noqa: E402
-from freegait.terrain import Heightfield, make_terrain  # noqa: E402
+from freegait.controller.types import Action
+from freegait.errors import ConfigError, SimulationError
+from freegait.geometry import matrix_to_rpy
+from freegait.robot import builtin_robot
+from freegait.sim.mujoco_sim import MujocoSimulator
+from freegait.terrain import Heightfield, make_terrain
 
 ROBOTS = ("hexapod", "octopod", "quadruped")
 SMALL = (-1.0, 1.0, -1.0, 1.0)
@@ -90,9 +90,10 @@ def test_body_follows_commanded_sway():
     sim = MujocoSimulator(robot, make_terrain("flat"), region=SMALL)
     sim.reset(robot.references_in_body)
     z0 = sim.truth().body_to_world[2, 3]
-    feet = robot.references_in_body - np.array([0.02, 0.0, 0.02])  # body 2 cm fwd, 2 cm up
-    for _ in range(50):
-        sim.apply(_hold(robot, feet))
+    # Body 2 cm forward and 2 cm up, ramped over 0.5 s (a step command makes it hop).
+    for k in range(100):
+        s = min(1.0, (k + 1) / 50)
+        sim.apply(_hold(robot, robot.references_in_body - s * np.array([0.02, 0.0, 0.02])))
         sim.step()
     p = sim.truth().body_to_world[:3, 3]
     assert p[0] == pytest.approx(0.02, abs=3e-3)
@@ -257,3 +258,30 @@ def test_real_time_factor_reasonable():
         sim.step()
     elapsed = time.perf_counter() - t
     assert 2.0 / elapsed > 1.0
+
+
+def test_tripod_stance_and_swing_contact():
+    """Lifting one tripod: those feet lose contact, the robot stands on the other three."""
+    robot = builtin_robot("hexapod")
+    sim = MujocoSimulator(robot, make_terrain("flat"), region=SMALL)
+    sim.reset(robot.references_in_body)
+    swing = np.array([True, False, True, False, True, False])
+    z0 = sim.truth().body_to_world[2, 3]
+    for k in range(100):
+        feet = robot.references_in_body.copy()
+        feet[swing, 2] += 0.04 * min(1.0, (k + 1) / 20)
+        sim.apply(_hold(robot, feet, stance=~swing))
+        sim.step()
+    obs, truth = sim.observe(), sim.truth()
+    np.testing.assert_array_equal(obs.contact, ~swing)
+    assert not truth.fallen
+    assert not truth.workspace_violation
+    assert truth.stability_margin > 0.02
+    assert abs(truth.body_to_world[2, 3] - z0) < 0.005  # servos carry the load stiffly
+    assert np.all(truth.feet_in_world[swing, 2] > 0.04)
+    for k in range(60):  # put them down again
+        feet = robot.references_in_body.copy()
+        feet[swing, 2] += 0.04 * max(0.0, 1.0 - (k + 1) / 20)
+        sim.apply(_hold(robot, feet))
+        sim.step()
+    assert np.all(sim.observe().contact)

@@ -76,20 +76,22 @@ def test_four_and_eight_legs_load() -> None:
 
 
 @pytest.mark.parametrize(
-    ("data", "field"),
+    ("data", "field", "allowed"),
     [
-        ({"legs": _legs(), "wheels": 4}, "robot.wheels"),
-        ({"legs": _legs(), "body": {"colour": 1}}, "robot.body.colour"),
-        ({"legs": _legs(), "leg_defaults": {"spring": 1.0}}, "robot.leg_defaults.spring"),
-        ({"legs": [*_legs()[:2], {**_legs()[2], "foo": 1}, *_legs()[3:]]}, "robot.legs[2].foo"),
+        ({"legs": _legs(), "wheels": 4}, "robot.wheels", "leg_defaults"),
+        ({"legs": _legs(), "body": {"colour": 1}}, "robot.body.colour", "mass"),
+        ({"legs": _legs(), "leg_defaults": {"spring": 1.0}}, "robot.leg_defaults.spring",
+         "workspace_radius"),
+        ({"legs": [*_legs()[:2], {**_legs()[2], "foo": 1}, *_legs()[3:]]}, "robot.legs[2].foo",
+         "reference"),
     ],
 )
-def test_unknown_keys_are_named_with_the_allowed_ones(data: dict, field: str) -> None:
+def test_unknown_keys_are_named_with_the_allowed_ones(data: dict, field: str, allowed: str) -> None:
     with pytest.raises(RobotModelError) as info:
         robot_from_dict(data)
     assert info.value.field == field
     assert "unknown field; allowed:" in info.value.message
-    assert "name" in info.value.message
+    assert allowed in info.value.message
 
 
 def test_leg_that_cannot_reach_the_ground_is_named() -> None:

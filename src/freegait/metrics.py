@@ -41,9 +41,9 @@ STALL_DISTANCE_M = 0.01
 METRIC_KEYS = (
     "sim_time_s", "wall_time_s", "ticks", "distance_m", "mean_speed_mps", "yaw_change_rad",
     "tracking_error_max_m", "heading_error_max_rad", "falls", "min_stability_margin_m",
-    "mean_stability_margin_m", "steps", "foothold_retries", "workspace_violations",
-    "deadlock_escapes", "duty_factor", "stalled", "commands", "tripod_speed_mps",
-    "speed_fraction",
+    "mean_stability_margin_m", "no_support_ticks", "steps", "foothold_retries",
+    "workspace_violations", "deadlock_escapes", "duty_factor", "stalled", "commands",
+    "tripod_speed_mps", "speed_fraction",
 )
 
 
@@ -164,21 +164,30 @@ def segment_paths(log: EpisodeLog, schedule: CommandSchedule) -> list[SegmentPat
 
 
 def _stalled(log: EpisodeLog, schedule: CommandSchedule, length: float) -> bool:
-    """True when every command of the last 3 s asked to move and the body moved < 1 cm."""
+    """True when every command of the last 3 s asked to move and the body moved < 1 cm.
+
+    Movement is ``|dxy| + length * |dyaw|`` between the pose at ``t_end - 3 s`` (or the pose
+    after reset, for shorter episodes) and the final pose, so turning on the spot counts.
+    """
     t = log.time
     if len(t) == 0:
         return False
-    window = np.flatnonzero(t >= t[-1] - STALL_WINDOW_S)
-    first = int(window[0])
+    xy, yaw = log.body_xyz[:, :2], log.body_rpy[:, 2]
+    before = np.flatnonzero(t <= t[-1] - STALL_WINDOW_S + 1e-9)
+    if len(before):
+        ref = int(before[-1])
+        ref_xy, ref_yaw, window = xy[ref], float(yaw[ref]), slice(ref + 1, None)
+    else:
+        initial = _initial_pose(log)
+        ref_xy, ref_yaw = initial if initial is not None else (xy[0], float(yaw[0]))
+        window = slice(0, None)
     speed = float(log.meta.get("speed", math.inf))
     commands = {int(k) for k in log.command_index[window]}
     if not all(can_move(schedule.commands[k], length, speed) for k in commands):
         return False
-    # Movement from the pose just before the window (or the start), so the window is 3 s.
-    ref = first - 1 if first > 0 else 0
-    dxy = float(np.hypot(*(log.body_xyz[-1, :2] - log.body_xyz[ref, :2])))
-    yaw = np.unwrap(log.body_rpy[ref:, 2])
-    moved = dxy + length * abs(float(yaw[-1] - yaw[0]))
+    dxy = float(np.hypot(*(xy[-1] - ref_xy)))
+    turned = np.unwrap(np.r_[ref_yaw, yaw[window]])
+    moved = dxy + length * abs(float(turned[-1] - turned[0]))
     return moved < STALL_DISTANCE_M
 
 
@@ -224,6 +233,7 @@ def compute_metrics(
     fallen = np.asarray(log.fallen, dtype=bool)
     falls = int(np.count_nonzero(fallen & ~np.r_[False, fallen[:-1]])) if n else 0
     margin = np.asarray(log.margin, dtype=float)
+    finite_margin = margin[np.isfinite(margin)]
 
     stroke, swing_time = log.meta.get("stroke"), log.meta.get("swing_time")
     tripod_speed = (
@@ -244,7 +254,9 @@ def compute_metrics(
         "heading_error_max_rad": heading_err,
         "falls": falls,
         "min_stability_margin_m": float(np.min(margin)) if n else 0.0,
-        "mean_stability_margin_m": float(np.mean(margin)) if n else 0.0,
+        # -inf marks ticks with no foot on the ground; they are counted, not averaged.
+        "mean_stability_margin_m": float(np.mean(finite_margin)) if finite_margin.size else None,
+        "no_support_ticks": int(n - finite_margin.size),
         "steps": int(log.steps[-1]) if n else 0,
         "foothold_retries": int(log.retries[-1]) if n else 0,
         "workspace_violations": int(np.count_nonzero(log.violation)),

@@ -14,7 +14,7 @@ The format (every field but ``commands`` optional; the full reference is in
     amplitude = 0.03           # kind-specific fields
     [controller]               # any field of ControllerConfig
     speed = 0.3
-    [mujoco]                   # options of the MuJoCo simulator (numbers or booleans)
+    [mujoco]                   # options of the MuJoCo simulator (numbers, booleans, lists)
     physics_dt = 0.002
     [initial]
     feet = "random"            # reference | random | [[x, y, z], ...] in the body frame
@@ -152,7 +152,7 @@ class Scenario:
     terrain_kind: str = "flat"
     terrain_params: Mapping[str, Any] = field(default_factory=dict)
     controller: ControllerConfig = field(default_factory=ControllerConfig)
-    mujoco: Mapping[str, float | bool] = field(default_factory=dict)
+    mujoco: Mapping[str, Any] = field(default_factory=dict)
     initial: str | tuple[tuple[float, float, float], ...] = "reference"
     initial_seed: int = 0
     source: str = ""
@@ -240,8 +240,17 @@ class Scenario:
     def validate(self) -> None:
         """Check what needs the robot and the terrain built (all the file can get wrong)."""
         robot = self.build_robot()
-        self.build_terrain()
-        self.initial_feet(robot)
+        terrain = self.build_terrain()
+        feet = self.initial_feet(robot)
+        # The robot starts at the origin facing +x: body-frame x, y are world x, y.
+        ground = np.asarray(terrain.ground_height(feet[:, 0], feet[:, 1]), dtype=float)
+        for i in np.flatnonzero(~np.isfinite(ground)):
+            raise ScenarioError(
+                f"initial.feet[{i}]",
+                f"leg {robot.leg_names[i]}: stands over a hole of the terrain at "
+                f"({feet[i, 0]:.3f}, {feet[i, 1]:.3f}) m; move it or enlarge "
+                "terrain.start_clear_radius",
+            )
 
 
 # ---- parsing ------------------------------------------------------------------------------
@@ -298,7 +307,9 @@ def _parse_schedule(raw: Any) -> CommandSchedule:
         raise ScenarioError("commands", "must be one or more [[commands]] tables")
     pairs = [_parse_command(i, c) for i, c in enumerate(raw)]
     if pairs[0][0] != 0.0:
-        raise ScenarioError("commands[0].t", f"the first command must start at t = 0, got {pairs[0][0]}")
+        raise ScenarioError(
+            "commands[0].t", f"the first command must start at t = 0, got {pairs[0][0]}"
+        )
     for i in range(1, len(pairs)):
         if not pairs[i][0] > pairs[i - 1][0]:
             raise ScenarioError(
@@ -346,10 +357,15 @@ def _parse_terrain(raw: Mapping[str, Any], seed: int) -> tuple[str, dict[str, An
     return kind, params
 
 
-def _parse_mujoco(raw: Mapping[str, Any]) -> dict[str, float | bool]:
+def _parse_mujoco(raw: Mapping[str, Any]) -> dict[str, Any]:
+    # The simulator validates names and ranges; here only the value types.
     for key, value in raw.items():
-        if not (isinstance(value, bool) or _is_number(value)):
-            raise ScenarioError(f"mujoco.{key}", f"must be a number or a boolean, got {value!r}")
+        scalar = isinstance(value, bool) or _is_number(value)
+        numbers = isinstance(value, list) and all(_is_number(v) for v in value)
+        if not (scalar or numbers):
+            raise ScenarioError(
+                f"mujoco.{key}", f"must be a number, a boolean or a list of numbers, got {value!r}"
+            )
     return dict(raw)
 
 

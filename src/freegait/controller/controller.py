@@ -372,7 +372,7 @@ class FreeGaitController:
         before_margin = static_margin(com, support, gravity)
         for scale in (1.0, 0.5, 0.25, 0.125, 0.0):
             transform = self._compose(dz, posture_rot, planar_rot, planar_shift, scale)
-            if self._feasible(transform, stance, before_excess, before_margin, gravity):
+            if self._feasible(transform, stance, before_excess, before_margin, gravity, com):
                 progressing = scale > 0.0 and wanted > 1e-7
                 return transform, progressing, scale < 1.0 and wanted > 1e-7
         return np.eye(4), False, wanted > 1e-7
@@ -395,14 +395,18 @@ class FreeGaitController:
         before_excess: Array,
         before_margin: float,
         gravity: Array,
+        com: Array,
     ) -> bool:
-        """No supporting foot leaves its workspace and the robot stays statically stable."""
+        """No supporting foot leaves its workspace and the robot stays statically stable.
+
+        The centre of mass is taken where it is before the move: one tick shifts it by well
+        under a millimetre in the body frame, and it is computed afresh every tick.
+        """
         moved = self._feet.copy()
         moved[stance] = transform_points(transform, moved[stance])
         excess = self._ws.excess(moved)[stance]
         if np.any((excess > 0.0) & (excess > before_excess + 1e-12)):
             return False
-        com = self._com(moved)
         margin = static_margin(com, moved[stance], transform[:3, :3] @ gravity)
         return margin >= self.config.min_margin or margin >= before_margin - 1e-12
 

@@ -88,6 +88,13 @@ class LegArrays:
     q_min: Array  # (n, 3)
     q_max: Array
 
+    def __post_init__(self) -> None:
+        # Constants of the inverse kinematics, computed once.
+        object.__setattr__(self, "_cos_yaw", np.cos(self.yaw))
+        object.__setattr__(self, "_sin_yaw", np.sin(self.yaw))
+        object.__setattr__(self, "_l2_sq_sum", self.femur**2 + self.tibia**2)
+        object.__setattr__(self, "_l2l3_twice", 2.0 * self.femur * self.tibia)
+
     @classmethod
     def from_legs(cls, legs: tuple[LegGeometry, ...]) -> LegArrays:
         return cls(
@@ -127,20 +134,20 @@ class LegArrays:
         the joint limits (unreachable legs get the nearest angles, clipped, for display only).
         """
         p = np.asarray(feet_in_body, dtype=float) - self.mount
-        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        c, s = self._cos_yaw, self._sin_yaw
         x = c * p[:, 0] + s * p[:, 1]
-        y = -s * p[:, 0] + c * p[:, 1]
+        y = c * p[:, 1] - s * p[:, 0]
         z = p[:, 2]
-        q1 = np.arctan2(y, x)
+        q = np.empty_like(p)
+        q[:, 0] = np.arctan2(y, x)
         rho = np.hypot(x, y) - self.coxa
-        d2 = rho**2 + z**2
-        cos_q3 = (d2 - self.femur**2 - self.tibia**2) / (2.0 * self.femur * self.tibia)
+        cos_q3 = (rho * rho + z * z - self._l2_sq_sum) / self._l2l3_twice
         reachable = np.abs(cos_q3) <= 1.0 + 1e-12
         q3 = np.arccos(np.clip(cos_q3, -1.0, 1.0))
-        q2 = np.arctan2(z, rho) + np.arctan2(
+        q[:, 2] = q3
+        q[:, 1] = np.arctan2(z, rho) + np.arctan2(
             self.tibia * np.sin(q3), self.femur + self.tibia * np.cos(q3)
         )
-        q = np.stack([q1, q2, q3], axis=1)
         tol = 1e-9
-        within = np.all((q >= self.q_min - tol) & (q <= self.q_max + tol), axis=1)
+        within = ((q >= self.q_min - tol) & (q <= self.q_max + tol)).all(axis=1)
         return np.clip(q, self.q_min, self.q_max), reachable & within

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
 
 from freegait.controller.types import Action, Sensors
 from freegait.errors import ConfigError, SimulationError
@@ -88,8 +87,7 @@ class KinematicSimulator:
             world = self._feet[planted]
             body = targets[planted]
             wc, bc = world.mean(axis=0), body.mean(axis=0)
-            rotation, _ = Rotation.align_vectors(world - wc, body - bc)
-            r = rotation.as_matrix()
+            r = _kabsch(world - wc, body - bc)
             self._body = homogeneous(r, wc - r @ bc)
         free = ~planted
         moved = transform_points(self._body, targets[free])
@@ -118,3 +116,10 @@ class KinematicSimulator:
             fallen=margin < 0.0,
             workspace_violation=self._violation,
         )
+
+
+def _kabsch(world: Array, body: Array) -> Array:
+    """Rotation R minimising sum |world_i - R body_i|^2 for centred point sets (Kabsch)."""
+    u, _, vt = np.linalg.svd(body.T @ world)
+    d = np.sign(np.linalg.det(vt.T @ u.T))
+    return vt.T @ np.diag([1.0, 1.0, d]) @ u.T

@@ -53,15 +53,23 @@ Contacts and integration
     time steps), ``solimp = (0.95, 0.99, 0.001)`` (stiff: ~ 1 mm penetration under load),
     sliding friction ``friction`` (1.0) on feet and ground, elliptic friction cones with
     ``impratio = 10`` (the stiff tangential response that stops standing feet from creeping),
-    ``implicitfast`` integrator at ``physics_dt``. Robot geoms collide only with the
-    terrain (no self-collision: neighbouring workspaces are checked not to overlap).
+    ``implicitfast`` integrator at ``physics_dt``. MuJoCo's native CCD is disabled (libccd
+    is used): in MuJoCo 4.0.1 native CCD produces wrong box-heightfield contacts that fling
+    a fallen body box into the air; with libccd the same fall comes to rest. Robot geoms
+    collide only with the terrain (no self-collision: neighbouring workspaces are checked
+    not to overlap).
 """
 
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass
+
+if not os.environ.get("DISPLAY"):
+    # Offscreen rendering (freegait.video) needs a headless GL backend chosen before import.
+    os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco
 import numpy as np
@@ -120,10 +128,14 @@ class PhysicsParams:
 
 def _check_region(region: Sequence[float], resolution: float) -> tuple[float, float, float, float]:
     if len(region) != 4:
-        raise ConfigError("sim.region", f"must be (x_min, x_max, y_min, y_max) in m, got {region!r}")
+        raise ConfigError(
+            "sim.region", f"must be (x_min, x_max, y_min, y_max) in m, got {region!r}"
+        )
     x0, x1, y0, y1 = (float(v) for v in region)
     if not all(math.isfinite(v) for v in (x0, x1, y0, y1)) or x1 <= x0 or y1 <= y0:
-        raise ConfigError("sim.region", f"need finite x_min < x_max and y_min < y_max, got {region!r}")
+        raise ConfigError(
+            "sim.region", f"need finite x_min < x_max and y_min < y_max, got {region!r}"
+        )
     if not math.isfinite(resolution) or resolution <= 0:
         raise ConfigError("sim.hfield_resolution", f"must be > 0 m, got {resolution!r}")
     if min(x1 - x0, y1 - y0) < 2 * resolution:
@@ -242,6 +254,11 @@ def build_spec(
     spec.option.impratio = p.impratio
     spec.option.iterations = 50
     spec.option.ls_iterations = 20
+    # MuJoCo 4.0's native CCD gives wrong box-heightfield contacts (a body box landing on
+    # the heightfield is thrown metres into the air); libccd (MPR) behaves.
+    native_ccd = getattr(mujoco.mjtDisableBit, "mjDSBL_NATIVECCD", None)
+    if native_ccd is not None:
+        spec.option.disableflags |= native_ccd
     spec.compiler.degree = False  # joint ranges in rad
     spec.compiler.boundmass = 1e-4  # a massless link still gets a valid inertia
     spec.compiler.boundinertia = 1e-8
@@ -315,7 +332,10 @@ def build_spec(
             joint.range = [leg.q_min[k], leg.q_max[k]]
             joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
             joint.armature = p.armature
-            joint.damping = [p.joint_damping, 0.0, 0.0]  # MuJoCo 4: polynomial coefficients
+            try:  # MuJoCo 4: polynomial coefficients; MuJoCo 3: a scalar
+                joint.damping = [p.joint_damping, 0.0, 0.0]
+            except TypeError:
+                joint.damping = p.joint_damping
             g = _robot_geom(body, f"{leg.name}_{link}", colours[link], p.friction,
                             p.solref, p.solimp)
             g.type = mujoco.mjtGeom.mjGEOM_CAPSULE

@@ -1,0 +1,304 @@
+"""Run one episode of a scenario, and write its outputs.
+
+The loop is the sense-act cycle of a real robot: every control tick the simulator is
+observed, the command in force is looked up, the controller acts, the simulator steps, and
+the ground truth is logged (for metrics and plots only; the controller never sees it).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from freegait.controller.types import Observation
+from freegait.errors import ConfigError
+from freegait.geometry import matrix_to_rpy
+from freegait.log import EpisodeLog, LogRecorder
+from freegait.metrics import can_move, compute_metrics
+from freegait.scenario import Scenario
+
+#: Episodes expected to take longer than this [s] of wall time get a progress bar.
+PROGRESS_AFTER_S = 3.0
+#: Ticks timed before deciding whether to show the progress bar.
+PROGRESS_PROBE_TICKS = 100
+
+#: Files :func:`write_outputs` writes into the output directory.
+OUTPUT_FILES = ("metrics.json", "log.npz", "gait.png", "trajectory.png", "margin.png",
+                "scenario.toml")
+
+
+def _file_mode() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+_FILE_MODE = _file_mode()
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """The outcome of one episode.
+
+    Attributes:
+        log: the per-tick log.
+        metrics: the episode's metrics (see :func:`freegait.metrics.compute_metrics`).
+        scenario: the scenario that was run.
+        terrain: the terrain it ran on (for plots).
+        files: output files written (name -> path), if any.
+    """
+
+    log: EpisodeLog
+    metrics: dict[str, Any]
+    scenario: Scenario | None = None
+    terrain: Any = None
+    files: dict[str, Path] | None = None
+
+
+def make_simulator(scenario: Scenario, robot: Any, terrain: Any) -> Any:
+    """The scenario's simulator; MuJoCo is imported only when asked for."""
+    if scenario.sim == "kinematic":
+        from freegait.sim.kinematic import KinematicSimulator
+
+        return KinematicSimulator(robot, terrain, control_dt=scenario.control_dt)
+    try:
+        from freegait.sim.mujoco_sim import MujocoSimulator
+    except ImportError as exc:
+        raise ConfigError(
+            "sim", f"'mujoco' needs the MuJoCo extra (pip install 'freegait[mujoco]'): {exc}"
+        ) from None
+    try:
+        return MujocoSimulator(robot, terrain, control_dt=scenario.control_dt, **scenario.mujoco)
+    except TypeError as exc:
+        # An unknown [mujoco] option: name it like every other bad field.
+        raise ConfigError("mujoco", f"invalid option: {exc}") from None
+
+
+class _Progress:
+    """A tqdm bar on stderr: always, never, or once the episode proves long."""
+
+    def __init__(self, mode: bool | None, total: int, label: str) -> None:
+        self.mode, self.total, self.label = mode, total, label
+        self.bar: Any = None
+        self.start = time.perf_counter()
+        if mode:
+            self._open(0)
+
+    def _open(self, done: int) -> None:
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=self.total, initial=done, desc=self.label, unit="tick",
+                        file=sys.stderr, leave=False, dynamic_ncols=True)
+
+    def update(self, done: int) -> None:
+        if self.bar is not None:
+            self.bar.update(1)
+        elif self.mode is None and done == PROGRESS_PROBE_TICKS:
+            rate = (time.perf_counter() - self.start) / done
+            if rate * self.total > PROGRESS_AFTER_S:
+                self._open(done)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def run_episode(
+    scenario: Scenario,
+    *,
+    progress: bool | None = None,
+    out_dir: str | Path | None = None,
+    video: bool = False,
+    on_tick: Callable[[int, Any], None] | None = None,
+) -> EpisodeResult:
+    """Simulate one episode of ``scenario``.
+
+    Args:
+        scenario: what to run.
+        progress: progress bar on stderr: True always, False never, None when the episode
+            is expected to take over ~3 s of wall time (judged on the first 100 ticks).
+        out_dir: when given, :func:`write_outputs` writes everything there at the end.
+        video: record ``video.mp4`` and ``poster.png`` into ``out_dir`` (MuJoCo only).
+        on_tick: optional callback ``(tick, ground_truth)`` after every step.
+    """
+    from freegait.controller import FreeGaitController
+
+    if video and out_dir is None:
+        raise ConfigError("video", "needs an output directory")
+    if video and scenario.sim != "mujoco":
+        raise ConfigError("video", 'needs sim = "mujoco" (the kinematic simulator has no renderer)')
+    robot = scenario.build_robot()
+    terrain = scenario.build_terrain()
+    schedule = scenario.schedule
+    sim = make_simulator(scenario, robot, terrain)
+    controller = FreeGaitController(robot, scenario.controller)
+    sim.reset(scenario.initial_feet(robot))
+    controller.reset(sim.observe())
+    truth0 = sim.truth()
+    length = robot.characteristic_length
+    speed = scenario.controller.speed
+    recorder = LogRecorder()
+    n_ticks = scenario.n_ticks
+    label = f"{scenario.sim} sim"
+    bar = _Progress(progress, n_ticks, label)
+    camera = None
+    if video:
+        from freegait.video import VideoRecorder
+
+        camera = VideoRecorder(sim, out_dir)  # type: ignore[arg-type]
+    wall_start = time.perf_counter()
+    stroke = 0.0
+    try:
+        for tick in range(n_ticks):
+            sensors = sim.observe()
+            index = schedule.index_at(sensors.time)
+            command = schedule.commands[index]
+            action = controller.step(Observation(sensors, command))
+            sim.apply(action)
+            sim.step()
+            truth = sim.truth()
+            stats = controller.stats
+            stroke = float(stats.stroke) if stats.stroke else stroke
+            recorder.record(
+                time=truth.time,
+                body_xyz=truth.body_to_world[:3, 3].copy(),
+                body_rpy=matrix_to_rpy(truth.body_to_world[:3, :3]),
+                feet_in_world=truth.feet_in_world,
+                contact=truth.contact,
+                stance=action.stance,
+                margin=truth.stability_margin,
+                fallen=truth.fallen,
+                violation=truth.workspace_violation,
+                command_index=index,
+                steps=stats.steps,
+                retries=stats.retries,
+                escapes=stats.escapes,
+                escaping=stats.escaping,
+            )
+            if camera is not None:
+                moving = can_move(command, length, speed) and command.radius != 0.0
+                camera.capture(command.crab if moving else None, action.stance)
+            if on_tick is not None:
+                on_tick(tick, truth)
+            bar.update(tick + 1)
+    except BaseException:
+        if camera is not None:
+            camera.abort()
+        raise
+    finally:
+        bar.close()
+    wall_time = time.perf_counter() - wall_start
+    if camera is not None:
+        camera.close()
+
+    meta = _meta(scenario, robot, terrain, controller, truth0, stroke, wall_time)
+    log = recorder.build(meta)
+    metrics = compute_metrics(log, schedule, terrain)
+    result = EpisodeResult(log=log, metrics=metrics, scenario=scenario, terrain=terrain)
+    if out_dir is not None:
+        files = write_outputs(result, out_dir)
+        result = EpisodeResult(log, metrics, scenario, terrain, files)
+    return result
+
+
+def _meta(
+    scenario: Scenario, robot: Any, terrain: Any, controller: Any, truth0: Any, stroke: float,
+    wall_time: float,
+) -> dict[str, Any]:
+    cfg = scenario.controller
+    commands = [
+        {"t": t, "radius": c.radius, "crab": c.crab, "max_speed": c.max_speed,
+         "max_yaw_rate": c.max_yaw_rate}
+        for t, c in zip(scenario.schedule.times, scenario.schedule.commands, strict=True)
+    ]
+    return {
+        "leg_names": list(robot.leg_names),
+        "commands": commands,
+        "characteristic_length": robot.characteristic_length,
+        "control_dt": scenario.control_dt,
+        "speed": cfg.speed,
+        "stroke": stroke,
+        "swing_time": cfg.swing_time,
+        "stability_margin": cfg.stability_margin,
+        "robot": robot.name,
+        "terrain": terrain.describe() if hasattr(terrain, "describe") else None,
+        "sim": scenario.sim,
+        "seed": scenario.seed,
+        "wall_time_s": wall_time,
+        "initial_body_xyz": [float(v) for v in truth0.body_to_world[:3, 3]],
+        "initial_body_rpy": [float(v) for v in matrix_to_rpy(truth0.body_to_world[:3, :3])],
+    }
+
+
+def _json_safe(value: Any) -> Any:
+    """Infinite radii etc. as the strings "inf"/"-inf": valid JSON for every reader."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, np.generic):
+        return _json_safe(value.item())
+    return value
+
+
+def write_outputs(result: EpisodeResult, out_dir: str | Path) -> dict[str, Path]:
+    """Write metrics, log, plots and the scenario source into ``out_dir``.
+
+    Every file is first written under a temporary name in ``out_dir`` and all are renamed
+    into place only once all of them were written, so an interrupted run never leaves
+    half-written files under the final names.
+
+    Returns:
+        The written files, by name.
+    """
+    from freegait import plots
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    log, scenario = result.log, result.scenario
+    schedule = scenario.schedule if scenario is not None else None
+    pending: dict[str, Path] = {}
+
+    def temp(name: str) -> Path:
+        stem, dot, ext = name.rpartition(".")
+        fd, path = tempfile.mkstemp(dir=out, prefix=f".{stem}-", suffix=f".partial{dot}{ext}")
+        os.close(fd)
+        os.chmod(path, _FILE_MODE)  # mkstemp makes 0600; outputs are ordinary files
+        pending[name] = Path(path)
+        return Path(path)
+
+    try:
+        temp("metrics.json").write_text(
+            json.dumps(_json_safe(result.metrics), indent=2) + "\n", encoding="utf-8"
+        )
+        log.save(temp("log.npz"))
+        plots.gait_diagram(log, temp("gait.png"))
+        if schedule is not None:
+            plots.trajectory_plot(log, schedule, temp("trajectory.png"), result.terrain)
+        plots.margin_plot(log, temp("margin.png"))
+        if scenario is not None:
+            # The text that was parsed, not the file as it may be now.
+            temp("scenario.toml").write_text(scenario.source, encoding="utf-8")
+    except BaseException:
+        for path in pending.values():
+            with contextlib.suppress(OSError):
+                path.unlink()
+        raise
+    final: dict[str, Path] = {}
+    for name, path in pending.items():
+        os.replace(path, out / name)
+        final[name] = out / name
+    return final
