@@ -22,6 +22,8 @@ class ControllerConfig:
         step_height: foot lift [m] above the higher of lift-off point and reference height.
         stroke_fraction: share of the largest workspace-fitted stroke gamma that is used, in (0, 1].
         duty_delay: wait [s] after a leg is allowed to step before it lifts (raises duty factor).
+        lag_tolerance: a leg may step when its lag exceeds its neighbours' minus this share of
+            the stroke; 0 is the paper's strict rule (see docs/controller.md).
         stability_margin: static margin [m] the remaining support must keep for a leg to lift.
         min_margin: the body never moves to a pose whose static margin is below this [m]
             unless the move raises the margin.
@@ -46,6 +48,7 @@ class ControllerConfig:
     step_height: float = 0.035
     stroke_fraction: float = 0.9
     duty_delay: float = 0.0
+    lag_tolerance: float = 0.25
     stability_margin: float = 0.02
     min_margin: float = 0.01
     min_step: float = 0.01
@@ -76,7 +79,7 @@ class ControllerConfig:
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ConfigError(name, f"must be a finite number, got {value!r}")
-            if f.name in ("duty_delay", "min_step"):
+            if f.name in ("duty_delay", "min_step", "lag_tolerance"):
                 if value < 0:
                     raise ConfigError(name, f"must be >= 0, got {value!r}")
             elif f.name == "stroke_fraction":

@@ -229,7 +229,9 @@ class FreeGaitController:
         threshold = cfg.min_step
         if self._command is not None and self._command.is_stop:
             threshold = max(cfg.min_step, 0.3 * float(np.min(self._ws.radius)))
-        candidates = neighbour_winners(lags, self._stance, self._neighbours) & (distance >= threshold)
+        tolerance = cfg.lag_tolerance * self._stroke
+        candidates = neighbour_winners(lags, self._stance, self._neighbours, tolerance)
+        candidates &= distance >= threshold
         ready = np.zeros_like(candidates)
         for i in range(self.robot.n_legs):
             if candidates[i]:
@@ -246,7 +248,9 @@ class FreeGaitController:
         def margin(support: NDArray[np.bool_]) -> float:
             return static_margin(com, self._feet[support], gravity)
 
-        lifted = choose_lifts(ready, lags, self._stance, margin, cfg.stability_margin)
+        lifted = choose_lifts(
+            ready, lags, self._stance, margin, cfg.stability_margin, self._neighbours
+        )
         for leg in lifted:
             self._start_swing(leg)
         blocked = [i for i in np.flatnonzero(ready) if i not in lifted]

@@ -10,18 +10,27 @@ from numpy.typing import NDArray
 Array = NDArray[np.float64]
 
 
-def neighbour_winners(lags: Array, stance: NDArray[np.bool_], neighbours: NDArray[np.int64]) -> NDArray[np.bool_]:
-    """Legs whose lag is greater than both ring neighbours', both neighbours supporting.
+def neighbour_winners(
+    lags: Array,
+    stance: NDArray[np.bool_],
+    neighbours: NDArray[np.int64],
+    tolerance: float = 0.0,
+) -> NDArray[np.bool_]:
+    """Supporting legs whose lag exceeds both ring neighbours', both neighbours supporting.
 
-    Ties are broken by leg index (the lower index wins) so that a symmetric stance, such as
-    every foot on its reference, still lets some legs start.
+    With ``tolerance = 0`` this is the paper's rule; ties are broken by leg index (the
+    lower index wins) so that a symmetric stance, such as every foot on its reference,
+    still lets some legs start. A positive ``tolerance`` [m] also admits legs that lag
+    their neighbours by less than it; :func:`choose_lifts` then keeps neighbours from
+    lifting together (see docs/controller.md: this is what lets a wave-like gait that
+    started from a random stance become a tripod).
     """
     n = len(lags)
     idx = np.arange(n)
     winners = stance.copy()
     for k in range(2):
         j = neighbours[:, k]
-        ahead = (lags > lags[j]) | ((lags == lags[j]) & (idx < j))
+        ahead = (lags > lags[j] - tolerance) | ((lags == lags[j]) & (idx < j))
         winners &= ahead & stance[j]
     return winners
 
@@ -32,15 +41,19 @@ def choose_lifts(
     stance: NDArray[np.bool_],
     margin_without: Callable[[NDArray[np.bool_]], float],
     required_margin: float,
+    neighbours: NDArray[np.int64] | None = None,
 ) -> list[int]:
     """Among candidate legs, most-lagging first, those whose lift keeps the robot stable.
 
     ``margin_without(support)`` returns the static margin [m] of the robot on the given
     support set; each accepted lift is removed from the support before the next is checked.
+    With ``neighbours``, a leg whose ring neighbour has just been chosen is skipped.
     """
     support = stance.copy()
     lifted: list[int] = []
     for i in sorted(np.flatnonzero(candidates), key=lambda k: -lags[k]):
+        if neighbours is not None and not support[neighbours[i]].all():
+            continue
         trial = support.copy()
         trial[i] = False
         if trial.sum() >= 3 and margin_without(trial) >= required_margin:
