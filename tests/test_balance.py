@@ -31,6 +31,7 @@ def random_stance(seed, n=6):
 
 def eq6(feet, radius, crab, z, psi, theta, gamma):
     """q = Tz(z) M(gamma) Ry(theta) Rx(psi) p, M = Rz(a) Ty(r) Rz(gamma) Ty(-r) Rz(-a)."""
+
     def ty(d):
         t = np.eye(4)
         t[1, 3] = d
@@ -63,7 +64,9 @@ def test_eq5_matches_finite_differences(seed):
 
 
 @pytest.mark.parametrize("seed", range(5))
-@pytest.mark.parametrize("radius, crab", [(0.5, 0.0), (-0.8, 0.7), (2.0, math.pi / 2), (0.05, -1.0)])
+@pytest.mark.parametrize(
+    "radius, crab", [(0.5, 0.0), (-0.8, 0.7), (2.0, math.pi / 2), (0.05, -1.0)]
+)
 def test_eq7_matches_finite_differences(seed, radius, crab):
     feet, refs = random_stance(seed)
     g = trajectory_gradient(feet, refs, radius, crab)
@@ -77,7 +80,9 @@ def test_eq7_matches_finite_differences(seed, radius, crab):
 
 
 @pytest.mark.parametrize("seed", range(5))
-@pytest.mark.parametrize("twist", [(1.0, 0.0, 0.0), (0.6, 0.8, 0.0), (0.0, 0.0, 3.7), (0.5, 0.2, -1.5)])
+@pytest.mark.parametrize(
+    "twist", [(1.0, 0.0, 0.0), (0.6, 0.8, 0.0), (0.0, 0.0, 3.7), (0.5, 0.2, -1.5)]
+)
 def test_progress_gradient_matches_finite_differences(seed, twist):
     feet, refs = random_stance(seed)
     g = progress_gradient(feet, refs, twist)
@@ -112,7 +117,9 @@ def test_free_curvature_matches_jacobian():
     for k in range(6):
         d = np.zeros(6)
         d[k] = h
-        jac = (transform_points(free_transform(d), feet) - transform_points(free_transform(-d), feet)) / (2 * h)
+        jac = (
+            transform_points(free_transform(d), feet) - transform_points(free_transform(-d), feet)
+        ) / (2 * h)
         assert curv[k] == pytest.approx(2 * np.sum(jac**2), rel=1e-5)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 from pathlib import Path
@@ -212,3 +213,45 @@ def test_json_has_no_bare_infinity(tmp_path: Path) -> None:
 def test_video_requires_mujoco_scenario() -> None:
     with pytest.raises(ConfigError, match="video"):
         run_episode(load_scenario(SHORT), out_dir="unused", video=True)
+
+
+def test_readme_python_examples_run(monkeypatch: pytest.MonkeyPatch) -> None:
+    root = Path(__file__).resolve().parents[1]
+    monkeypatch.chdir(root)
+    readme = (root / "README.md").read_text(encoding="utf-8")
+    blocks = [b.split("```", 1)[0] for b in readme.split("```python\n")[1:]]
+    assert len(blocks) == 2
+    for block in blocks:
+        exec(compile(block, "README.md", "exec"), {})
+
+
+def test_demo_falls_back_to_kinematic_with_a_notice(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from freegait import scenario as scenarios
+
+    short = scenarios.demo_scenario_text().replace("duration = 30.0", "duration = 1.0", 1)
+    assert short != scenarios.demo_scenario_text()
+    monkeypatch.setattr(scenarios, "demo_scenario_text", lambda: short)
+    monkeypatch.setattr(cli, "_mujoco_available", lambda: False)
+    out = tmp_path / "demo"
+    assert cli.main(["demo", "--out", str(out)]) == 0
+    captured = capsys.readouterr()
+    assert "MuJoCo is not installed" in captured.err
+    assert "kinematic simulator" in captured.out
+    assert (out / "scenario.toml").read_text() == short
+    assert not (out / "video.mp4").exists()
+
+
+@pytest.mark.skipif(importlib.util.find_spec("mujoco") is None, reason="needs mujoco")
+def test_run_mujoco_with_video(tmp_path: Path) -> None:
+    path = tmp_path / "mj.toml"
+    path.write_text('duration = 0.5\nsim = "mujoco"\n[mujoco]\nsettle_time = 0.2\n'
+                    "[[commands]]\nt = 0.0\nradius = inf\n", encoding="utf-8")
+    out = tmp_path / "out"
+    assert cli.main(["run", str(path), "--out", str(out), "--video", "--quiet"]) == 0
+    for name in (*OUTPUT_FILES, "video.mp4", "poster.png"):
+        assert (out / name).is_file(), name
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["ticks"] == 50
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]

@@ -63,7 +63,11 @@ def test_from_twist_special_cases():
 
 @pytest.mark.parametrize(
     "kwargs, field",
-    [({"radius": math.nan}, "radius"), ({"crab": math.inf}, "crab"), ({"max_speed": -1.0}, "max_speed")],
+    [
+        ({"radius": math.nan}, "radius"),
+        ({"crab": math.inf}, "crab"),
+        ({"max_speed": -1.0}, "max_speed"),
+    ],
 )
 def test_bad_command(kwargs, field):
     with pytest.raises(ConfigError) as err:

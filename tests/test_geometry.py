@@ -37,7 +37,7 @@ def test_planar_exp_matches_integration(vx, vy, omega, s):
     n = 4000
     h = s / n
     x = y = a = 0.0
-    for k in range(n):
+    for _ in range(n):
         mid = a + 0.5 * h * omega
         x += h * (math.cos(mid) * vx - math.sin(mid) * vy)
         y += h * (math.sin(mid) * vx + math.cos(mid) * vy)
@@ -57,8 +57,12 @@ def test_planar_exp_is_rotation_about_turning_centre():
 
 
 @given(
-    st.floats(-1, 1), st.floats(-1, 1), st.floats(-4, 4), st.floats(-0.1, 0.1),
-    st.floats(-0.3, 0.3), st.floats(-0.3, 0.3),
+    st.floats(-1, 1),
+    st.floats(-1, 1),
+    st.floats(-4, 4),
+    st.floats(-0.1, 0.1),
+    st.floats(-0.3, 0.3),
+    st.floats(-0.3, 0.3),
 )
 def test_progress_behind_inverts_the_support_motion(vx, vy, omega, delta, rx, ry):
     if math.hypot(vx, vy) + abs(omega) * 0.3 < 0.2:

@@ -57,7 +57,7 @@ def test_hexapod_ring_order_and_tripods():
     refs = robot.references_in_body
     # Alternate legs of the ring: L1, L3, R2 form a tripod around the body centre.
     tripod = refs[[0, 2, 4], :2]
-    from freegait.stability import polygon_margin, convex_hull
+    from freegait.stability import convex_hull, polygon_margin
 
     assert polygon_margin((0.0, 0.0), convex_hull(tripod)) > 0.05
 

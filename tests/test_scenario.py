@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
 import math
 import shutil
 from pathlib import Path
@@ -300,3 +301,31 @@ def test_demo_scenario() -> None:
 def test_example_scenarios_load(path: Path) -> None:
     s = load_scenario(path)
     assert s.schedule.commands
+
+
+def test_readme_scenario_example_loads() -> None:
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    block = readme.split("## Scenario format", 1)[1].split("```toml\n", 1)[1].split("```", 1)[0]
+    s = load_scenario(block)
+    assert s.terrain_kind == "forbidden_cells"
+    assert len(s.schedule.commands) == 4
+    assert s.schedule.commands[3].is_stop
+    assert math.copysign(1.0, s.schedule.commands[2].radius) == -1.0
+
+
+def test_mujoco_timing_is_checked_without_mujoco() -> None:
+    with pytest.raises(ScenarioError) as info:
+        load_scenario('sim = "mujoco"\ncontrol_dt = 0.003\n' + GO)
+    assert info.value.field == "control_dt" and "whole multiple" in info.value.message
+    with pytest.raises(ScenarioError, match=r"mujoco\.physics_dt"):
+        load_scenario('sim = "mujoco"\n[mujoco]\nphysics_dt = -1\n' + GO)
+    s = load_scenario('sim = "mujoco"\ncontrol_dt = 0.004\n[mujoco]\nphysics_dt = 0.001\n' + GO)
+    assert s.mujoco["physics_dt"] == 0.001
+
+
+@pytest.mark.skipif(importlib.util.find_spec("mujoco") is None, reason="needs mujoco")
+def test_unknown_mujoco_option_is_named() -> None:
+    with pytest.raises(ScenarioError) as info:
+        load_scenario('sim = "mujoco"\n[mujoco]\ngravity = 3\n' + GO)
+    assert info.value.field == "mujoco.gravity"
+    assert "physics_dt" in info.value.message

@@ -8,7 +8,6 @@ robot file, an unknown field, a missing file, a usage error), reported as one li
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import importlib.util
 import os
 import sys
@@ -125,24 +124,29 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
-    from freegait.scenario import demo_scenario
+    from freegait import scenario as scenarios
 
-    scenario = demo_scenario()
+    text = scenarios.demo_scenario_text()
     video = False
     if not args.kinematic:
         if _mujoco_available():
-            scenario = dataclasses.replace(scenario, sim="mujoco")
+            # Edit the text, not the dataclass, so the scenario.toml written is what ran.
+            text = text.replace('sim = "kinematic"', 'sim = "mujoco"', 1)
             video = True
         else:
             _notice("MuJoCo is not installed (pip install 'freegait[mujoco]'); "
                     "running the demo on the kinematic simulator, without video")
-    return _run(scenario, args.out, video=video, quiet=args.quiet, source="demo")
+    scenario = scenarios.load_scenario(text)
+    return _run(scenario, args.out, video=video and scenario.sim == "mujoco", quiet=args.quiet,
+                source="demo")
 
 
 def _cmd_robots(_: argparse.Namespace) -> int:
     from freegait.robot import BUILTIN_ROBOTS
 
-    print(f"{'name':<10} {'legs':>4} {'mass [kg]':>9} {'height [m]':>10} {'radius [m]':>10}  legs")
+    # length: RMS distance of the reference feet from the body centre.
+    print(f"{'name':<10} {'legs':>4} {'mass [kg]':>9} {'height [m]':>10} {'length [m]':>10}  "
+          "leg names (ring order)")
     for name, build in BUILTIN_ROBOTS.items():
         robot = build()
         print(f"{name:<10} {robot.n_legs:>4} {robot.total_mass:>9.2f} "

@@ -102,7 +102,7 @@ class DrivingCommand:
         return np.array([scale * math.cos(self.crab), scale * math.sin(self.crab), omega])
 
     def progress_rate_limit(self, length: float, speed: float) -> float:
-        """Largest progress rate [m/s] allowed by the controller ``speed`` and this command's caps."""
+        """Largest progress rate [m/s] allowed by the controller ``speed`` and the caps."""
         vx, vy, omega = self.twist(length)
         rate = speed
         body_speed = math.hypot(vx, vy)
@@ -129,10 +129,14 @@ class CommandSchedule:
         if len(self.times) != len(self.commands) or not self.times:
             raise ConfigError("commands", "need at least one command, each with a time t")
         if self.times[0] != 0.0:
-            raise ConfigError("commands[0].t", f"the first command must start at t = 0, got {self.times[0]!r}")
+            raise ConfigError(
+                "commands[0].t", f"the first command must start at t = 0, got {self.times[0]!r}"
+            )
         for i, (a, b) in enumerate(zip(self.times, self.times[1:], strict=False)):
             if not b > a:
-                raise ConfigError(f"commands[{i + 1}].t", f"times must increase, got {a!r} then {b!r}")
+                raise ConfigError(
+                    f"commands[{i + 1}].t", f"times must increase, got {a!r} then {b!r}"
+                )
 
     @classmethod
     def constant(cls, command: DrivingCommand) -> CommandSchedule:

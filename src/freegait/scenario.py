@@ -50,6 +50,8 @@ SIM_KINDS = ("kinematic", "mujoco")
 INITIAL_MODES = ("reference", "random")
 #: Share of the workspace radius within which "random" initial feet are drawn.
 RANDOM_FEET_RADIUS_FRACTION = 0.9
+#: MuJoCo time step [s] when `[mujoco] physics_dt` is not given (the simulator's default).
+DEFAULT_PHYSICS_DT = 0.002
 
 _TOP_KEYS = (
     "duration", "sim", "seed", "control_dt", "robot", "terrain", "controller", "mujoco",
@@ -237,8 +239,39 @@ class Scenario:
                 )
         return feet
 
+    def _check_mujoco(self) -> None:
+        """What can be checked of ``[mujoco]`` before building the model."""
+        physics_dt = self.mujoco.get("physics_dt", DEFAULT_PHYSICS_DT)
+        if not _is_number(physics_dt) or not physics_dt > 0:
+            raise ScenarioError("mujoco.physics_dt", f"must be a number > 0 s, got {physics_dt!r}")
+        ratio = self.control_dt / physics_dt
+        if round(ratio) < 1 or abs(ratio - round(ratio)) > 1e-9 * max(1.0, ratio):
+            raise ScenarioError(
+                "control_dt",
+                f"must be a whole multiple of mujoco.physics_dt = {physics_dt:g} s, "
+                f"got {self.control_dt:g} s",
+            )
+        try:
+            from freegait.sim.mujoco_sim import MujocoSimulator
+        except ImportError:
+            return  # checked again, with a clear error, when the episode starts
+        import inspect
+
+        params = inspect.signature(MujocoSimulator).parameters
+        # "params" takes a PhysicsParams object, which TOML cannot express.
+        allowed = tuple(
+            p for p in params if p not in ("robot", "terrain", "control_dt", "params")
+        )
+        for key in self.mujoco:
+            if key not in allowed:
+                raise ScenarioError(
+                    f"mujoco.{key}", f"unknown option; allowed: {', '.join(allowed)}"
+                )
+
     def validate(self) -> None:
         """Check what needs the robot and the terrain built (all the file can get wrong)."""
+        if self.sim == "mujoco":
+            self._check_mujoco()
         robot = self.build_robot()
         terrain = self.build_terrain()
         feet = self.initial_feet(robot)

@@ -84,10 +84,7 @@ def static_margin(com: ArrayLike, feet: ArrayLike, gravity: ArrayLike = (0.0, 0.
     norm = (gx * gx + gy * gy + gz * gz) ** 0.5
     gx, gy, gz = gx / norm, gy / norm, gz / norm
     # Orthonormal basis (e1, e2) of the plane normal to gravity: e1 = g x ex (or g x ey).
-    if abs(gx) < 0.9:
-        e1 = np.array([0.0, gz, -gy])
-    else:
-        e1 = np.array([-gz, 0.0, gx])
+    e1 = np.array([0.0, gz, -gy]) if abs(gx) < 0.9 else np.array([-gz, 0.0, gx])
     e1 /= float(np.sqrt(e1 @ e1))
     e2 = np.array([gy * e1[2] - gz * e1[1], gz * e1[0] - gx * e1[2], gx * e1[1] - gy * e1[0]])
     basis = np.stack([e1, e2], axis=1)

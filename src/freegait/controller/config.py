@@ -69,7 +69,9 @@ class ControllerConfig:
             name = f"controller.{f.name}"
             if f.name == "balance":
                 if value not in BALANCE_MODES:
-                    raise ConfigError(name, f"must be one of {', '.join(BALANCE_MODES)}, got {value!r}")
+                    raise ConfigError(
+                        name, f"must be one of {', '.join(BALANCE_MODES)}, got {value!r}"
+                    )
                 continue
             if f.name == "body_height" and value is None:
                 continue
@@ -77,7 +79,11 @@ class ControllerConfig:
                 if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                     raise ConfigError(name, f"must be an integer >= 1, got {value!r}")
                 continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+            ):
                 raise ConfigError(name, f"must be a finite number, got {value!r}")
             if f.name in ("duty_delay", "min_step", "lag_tolerance"):
                 if value < 0:
@@ -93,7 +99,8 @@ class ControllerConfig:
         if self.min_margin > self.stability_margin:
             raise ConfigError(
                 "controller.min_margin",
-                f"must not exceed controller.stability_margin ({self.stability_margin}), got {self.min_margin}",
+                f"must not exceed controller.stability_margin ({self.stability_margin}), "
+                f"got {self.min_margin}",
             )
 
     @classmethod

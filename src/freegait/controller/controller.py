@@ -93,7 +93,9 @@ class FreeGaitController:
     def reset(self, sensors: Sensors | None) -> None:
         """Start from the sensed stance (all feet supporting)."""
         n = self.robot.n_legs
-        self._feet = self._refs.copy() if sensors is None else np.array(sensors.feet_in_body, dtype=float)
+        self._feet = (
+            self._refs.copy() if sensors is None else np.array(sensors.feet_in_body, dtype=float)
+        )
         self._stance = np.ones(n, dtype=bool)
         self._swings: dict[int, Swing] = {}
         self._eligible_since: list[float | None] = [None] * n
@@ -254,9 +256,7 @@ class FreeGaitController:
         for leg in lifted:
             self._start_swing(leg)
         blocked = [i for i in np.flatnonzero(ready) if i not in lifted]
-        self._unload = (
-            max(blocked, key=lambda k: lags[k]) if blocked and not self._swings else None
-        )
+        self._unload = max(blocked, key=lambda k: lags[k]) if blocked and not self._swings else None
         return lifted
 
     def _start_swing(self, leg: int) -> None:
@@ -280,7 +280,12 @@ class FreeGaitController:
         pts = np.empty((len(self._pattern), 3))
         pts[:, :2] = intended[:2] + self._pattern
         pts[:, 2] = intended[2]
-        ok = self._ws.horizontal_excess(np.broadcast_to(pts[:, None, :], (len(pts), self.robot.n_legs, 3)))[:, leg] <= -_INSIDE
+        ok = (
+            self._ws.horizontal_excess(
+                np.broadcast_to(pts[:, None, :], (len(pts), self.robot.n_legs, 3))
+            )[:, leg]
+            <= -_INSIDE
+        )
         # A refused spot says the ground is likely missing around it too: candidates clear of
         # every refused spot by hole_clearance come first, then those merely not on one.
         near = np.full(len(pts), np.inf)
@@ -361,7 +366,11 @@ class FreeGaitController:
         elif self._rate > 0.0:
             gu = progress_gradient(feet, self._refs, self._twist)
             hu = progress_curvature(feet, self._twist)
-            du = float(rate_limited_step(np.array([gu]), np.array([hu]), np.array([self._rate * dt]), gain)[0])
+            du = float(
+                rate_limited_step(
+                    np.array([gu]), np.array([hu]), np.array([self._rate * dt]), gain
+                )[0]
+            )
             theta, shift = planar_exp(self._twist, -du)
             planar_rot, planar_shift = rot_z(theta), np.array([shift[0], shift[1], 0.0])
         if self._unload is not None and not self._swings:
@@ -382,7 +391,9 @@ class FreeGaitController:
         return np.eye(4), False, wanted > 1e-7
 
     @staticmethod
-    def _compose(dz: float, posture_rot: Array, planar_rot: Array, planar_shift: Array, scale: float) -> Array:
+    def _compose(
+        dz: float, posture_rot: Array, planar_rot: Array, planar_shift: Array, scale: float
+    ) -> Array:
         """Eq. 6: ``Tz(z) M(gamma) Ry(theta) Rx(psi)`` with the planar part scaled."""
         if scale != 1.0:
             angle = scale * np.arctan2(planar_rot[1, 0], planar_rot[0, 0])

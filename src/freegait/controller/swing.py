@@ -153,7 +153,9 @@ def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
     at_bottom = swing.phase is SwingPhase.LOWER and foot[2] <= limits.bottom_z[leg] + 1e-9
     if swing.phase is SwingPhase.LOWER:
         foot[2] = max(foot[2] - limits.vertical_speed * dt, limits.bottom_z[leg])
-    moves = swing.phase is not SwingPhase.LIFT if swing.retrying else swing.elapsed > limits.xy_start
+    moves = (
+        swing.phase is not SwingPhase.LIFT if swing.retrying else swing.elapsed > limits.xy_start
+    )
     if moves:
         delta = swing.target[:2] - foot[:2]
         dist = float(np.hypot(*delta))

@@ -58,9 +58,7 @@ def ring_robot(
                 sign * body_width / 2 + reach * math.sin(sign * yaw),
                 -standing_height,
             )
-            out.append(
-                LegSpec(geom, ref, workspace_radius, workspace_below, workspace_above)
-            )
+            out.append(LegSpec(geom, ref, workspace_radius, workspace_below, workspace_above))
     ring = tuple(left) + tuple(reversed(right))
     return RobotModel(
         name=name,
@@ -123,4 +121,7 @@ def builtin_robot(name: str) -> RobotModel:
         return BUILTIN_ROBOTS[name]()
     except KeyError:
         allowed = ", ".join(BUILTIN_ROBOTS)
-        raise ConfigError("robot.model", f"unknown robot {name!r}; built-in: {allowed}, or a path to a robot TOML file") from None
+        raise ConfigError(
+            "robot.model",
+            f"unknown robot {name!r}; built-in: {allowed}, or a path to a robot TOML file",
+        ) from None

@@ -42,7 +42,9 @@ class LegSpec:
         for attr in ("workspace_radius", "workspace_below", "workspace_above"):
             value = getattr(self, attr)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise RobotModelError(f"{name}.{attr}", f"must be a finite number > 0 m, got {value!r}")
+                raise RobotModelError(
+                    f"{name}.{attr}", f"must be a finite number > 0 m, got {value!r}"
+                )
 
 
 @dataclass(frozen=True)
@@ -78,7 +80,9 @@ class RobotModel:
         for attr in ("body_length", "body_width", "body_height", "body_mass"):
             value = getattr(self, attr)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise RobotModelError(f"body.{attr.removeprefix('body_')}", f"must be > 0, got {value!r}")
+                raise RobotModelError(
+                    f"body.{attr.removeprefix('body_')}", f"must be > 0, got {value!r}"
+                )
         arrays = LegArrays.from_legs(tuple(leg.geometry for leg in self.legs))
         ws = CylinderWorkspaces(
             centre=np.array([leg.reference_in_body for leg in self.legs], dtype=float),
@@ -180,8 +184,10 @@ class RobotModel:
         pts = self.leg_arrays.joint_points(q)
         mid = 0.5 * (pts[:, :-1, :] + pts[:, 1:, :])  # (n, 3 links, 3)
         m = np.array(
-            [[leg.geometry.coxa_mass, leg.geometry.femur_mass, leg.geometry.tibia_mass]
-             for leg in self.legs]
+            [
+                [leg.geometry.coxa_mass, leg.geometry.femur_mass, leg.geometry.tibia_mass]
+                for leg in self.legs
+            ]
         )
         return np.einsum("nl,nlk->k", m, mid) / self.total_mass
 

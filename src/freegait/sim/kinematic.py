@@ -30,7 +30,9 @@ class KinematicSimulator:
     """Kinematic simulation of a legged robot on a terrain, stepped every ``control_dt`` [s]."""
 
     def __init__(self, robot: RobotModel, terrain: Terrain, control_dt: float = 0.01) -> None:
-        if not (isinstance(control_dt, (int, float)) and np.isfinite(control_dt) and control_dt > 0):
+        if not (
+            isinstance(control_dt, (int, float)) and np.isfinite(control_dt) and control_dt > 0
+        ):
             raise ConfigError("control_dt", f"must be a number > 0 s, got {control_dt!r}")
         self.robot = robot
         self.terrain = terrain
@@ -49,6 +51,7 @@ class KinematicSimulator:
         self._feet = transform_points(self._body, feet)
         self._feet[:, 2] = ground
         self._contact = np.ones(self.robot.n_legs, dtype=bool)
+        self._ticks = 0
         self._time = 0.0
         self._violation = False
         self._action = None
@@ -78,7 +81,9 @@ class KinematicSimulator:
         action = self._action
         if action is not None:
             self._move(action)
-        self._time += self.dt
+        # Time as a whole number of ticks, so that command switches land on the right tick.
+        self._ticks += 1
+        self._time = self._ticks * self.dt
 
     def _move(self, action: Action) -> None:
         targets = np.asarray(action.feet_in_body, dtype=float)
@@ -98,7 +103,9 @@ class KinematicSimulator:
         self._contact[free] = touching
         feet_in_body = transform_points(invert_transform(self._body), self._feet)
         outside = self.robot.workspaces.excess(feet_in_body) > _WORKSPACE_TOL
-        self._violation = bool(np.any(~action.reachable) or np.any(outside & self._contact & action.stance))
+        self._violation = bool(
+            np.any(~action.reachable) or np.any(outside & self._contact & action.stance)
+        )
 
     def truth(self) -> GroundTruth:
         self._check()
