@@ -30,6 +30,7 @@ def make_log(xy, yaw, command_index=None, *, n_legs=6, initial=True, **arrays) -
         "time": DT * np.arange(1, T + 1),
         "body_xyz": body,
         "body_rpy": rpy,
+        "com_xyz": body - np.array([0.0, 0.0, 0.02]),
         "feet_in_world": np.zeros((T, n_legs, 3)),
         "contact": np.ones((T, n_legs), bool),
         "stance": np.ones((T, n_legs), bool),
@@ -265,3 +266,35 @@ def test_without_initial_pose_the_first_tick_starts_the_path() -> None:
                         CommandSchedule.constant(DrivingCommand()))
     assert m["tracking_error_max_m"] == pytest.approx(0.0, abs=1e-12)
     assert m["distance_m"] == pytest.approx(0.198)
+
+
+def test_support_margins_ignore_instantaneous_dips():
+    """A one-tick support set (a leg lifting as another lands) is not a dip; a held one is."""
+    from freegait.metrics import SUPPORT_HOLD_S
+    from freegait.stability import energy_margin, longitudinal_margin
+
+    T = 40
+    xy = np.zeros((T, 2))
+    square = np.array([[0.2, 0.2, 0], [-0.2, 0.2, 0], [-0.2, -0.2, 0], [0.2, -0.2, 0]])
+    feet = np.repeat(square[None], T, axis=0)
+    contact = np.ones((T, 4), bool)
+    contact[10, 0] = False  # one tick on three feet: transitional
+    contact[25 : 25 + round(SUPPORT_HOLD_S / DT) + 2, 1] = False  # a real three-foot phase
+    log = make_log(xy, np.zeros(T), n_legs=4, feet_in_world=feet, contact=contact,
+                   stance=contact.copy())
+    log.com_xyz[:] = [0.05, 0.05, 0.1]
+    m = compute_metrics(log, CommandSchedule.constant(DrivingCommand()))
+    three = square[[0, 2, 3]]
+    assert m["longitudinal_margin_min_m"] == pytest.approx(
+        longitudinal_margin(log.com_xyz[0], three, (1, 0))
+    )
+    assert m["energy_margin_min_m"] == pytest.approx(energy_margin(log.com_xyz[0], three))
+    # Without the held phase only the four-foot margins count.
+    contact[25:, 1] = True
+    log2 = make_log(xy, np.zeros(T), n_legs=4, feet_in_world=feet, contact=contact,
+                    stance=contact.copy())
+    log2.com_xyz[:] = [0.05, 0.05, 0.1]
+    m2 = compute_metrics(log2, CommandSchedule.constant(DrivingCommand()))
+    assert m2["longitudinal_margin_min_m"] == pytest.approx(
+        longitudinal_margin(log.com_xyz[0], square, (1, 0))
+    )

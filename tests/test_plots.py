@@ -33,7 +33,8 @@ def tripod_log(T: int = 400, falls: tuple[tuple[int, int], ...] = ()) -> Episode
         fallen[a:b] = True
     margin = np.where(fallen, -0.01, 0.04 + 0.01 * np.sin(3 * t))
     return EpisodeLog(
-        time=t, body_xyz=body, body_rpy=np.zeros((T, 3)), feet_in_world=feet,
+        time=t, body_xyz=body, body_rpy=np.zeros((T, 3)), com_xyz=body.copy(),
+        feet_in_world=feet,
         contact=stance.copy(), stance=stance, margin=margin, fallen=fallen,
         violation=np.zeros(T, bool), command_index=np.zeros(T, np.int64),
         steps=np.zeros(T, np.int64), retries=np.zeros(T, np.int64),

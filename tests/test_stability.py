@@ -36,3 +36,54 @@ def test_static_margin_with_tilted_gravity():
     margin_plane = polygon_margin(foot_plane_point[:2], convex_hull(feet[:, :2]))
     # Projection onto the plane normal to gravity shrinks x distances by cos 45 deg.
     assert static_margin(com, feet, g) == pytest.approx(margin_plane * np.cos(np.pi / 4))
+
+
+def test_longitudinal_margin_closed_forms():
+    from freegait.stability import longitudinal_margin
+
+    feet = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], dtype=float)
+    assert longitudinal_margin((0.3, 0.5, 1.0), feet, (1, 0)) == pytest.approx(0.3)
+    assert longitudinal_margin((0.3, 0.2, 1.0), feet, (0, 1)) == pytest.approx(0.2)
+    assert longitudinal_margin((0.5, 0.5, 1.0), feet, (1, 1)) == pytest.approx(np.sqrt(0.5))
+    # Outside: the (negative) static margin.
+    assert longitudinal_margin((1.2, 0.5, 1.0), feet, (1, 0)) == pytest.approx(-0.2)
+
+
+def brute_force_energy_margin(com, feet):
+    """Rotate the centre of mass about each hull edge and find its highest point."""
+    hull_xy = convex_hull(feet[:, :2])
+    idx = [int(np.argmin(np.hypot(*(feet[:, :2] - v).T))) for v in hull_xy]
+    best = np.inf
+    angles = np.linspace(0, 2 * np.pi, 20001)
+    for a, b in zip(idx, idx[1:] + idx[:1], strict=True):
+        e = feet[b] - feet[a]
+        e /= np.linalg.norm(e)
+        r = com - feet[a]
+        # Rodrigues: rotate r about e by each angle; take the highest z reached.
+        z = (
+            r[2] * np.cos(angles)
+            + np.cross(e, r)[2] * np.sin(angles)
+            + e[2] * (e @ r) * (1 - np.cos(angles))
+        )
+        best = min(best, z.max() - r[2])
+    return best
+
+
+def test_energy_margin_against_rotation():
+    from freegait.stability import energy_margin
+
+    feet = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], dtype=float)
+    h = 0.4
+    assert energy_margin((0.5, 0.5, h), feet) == pytest.approx(np.sqrt(0.25 + h * h) - h)
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        feet = rng.uniform(-0.3, 0.3, (5, 3)) * np.array([1, 1, 0.2])
+        com = np.r_[feet[:, :2].mean(axis=0) * 0.5, 0.15]
+        if static_margin(com, feet) <= 0:
+            continue
+        assert energy_margin(com, feet) == pytest.approx(
+            brute_force_energy_margin(com, feet), abs=1e-6
+        )
+    # Outside the polygon the margin is negative.
+    flat = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], dtype=float)
+    assert energy_margin((1.3, 0.5, 0.4), flat) < 0

@@ -13,8 +13,21 @@ from numpy.typing import NDArray
 Array = NDArray[np.float64]
 
 _ARRAYS = (
-    "time", "body_xyz", "body_rpy", "feet_in_world", "contact", "stance", "margin", "fallen",
-    "violation", "command_index", "steps", "retries", "escapes", "escaping",
+    "time",
+    "body_xyz",
+    "body_rpy",
+    "com_xyz",
+    "feet_in_world",
+    "contact",
+    "stance",
+    "margin",
+    "fallen",
+    "violation",
+    "command_index",
+    "steps",
+    "retries",
+    "escapes",
+    "escaping",
 )
 
 
@@ -26,6 +39,7 @@ class EpisodeLog:
         time: (T,) [s].
         body_xyz: (T, 3) body centre [m] in the world.
         body_rpy: (T, 3) body roll, pitch, yaw [rad] (Z-Y-X Euler, body to world).
+        com_xyz: (T, 3) centre of mass [m] in the world.
         feet_in_world: (T, n, 3) feet [m].
         contact: (T, n) feet on the ground (ground truth).
         stance: (T, n) feet the controller treats as supporting.
@@ -45,6 +59,7 @@ class EpisodeLog:
     time: Array
     body_xyz: Array
     body_rpy: Array
+    com_xyz: Array
     feet_in_world: Array
     contact: NDArray[np.bool_]
     stance: NDArray[np.bool_]
@@ -87,8 +102,15 @@ class LogRecorder:
 
     def build(self, meta: dict[str, Any]) -> EpisodeLog:
         dtypes = {
-            "contact": bool, "stance": bool, "fallen": bool, "violation": bool, "escaping": bool,
-            "command_index": np.int64, "steps": np.int64, "retries": np.int64, "escapes": np.int64,
+            "contact": bool,
+            "stance": bool,
+            "fallen": bool,
+            "violation": bool,
+            "escaping": bool,
+            "command_index": np.int64,
+            "steps": np.int64,
+            "retries": np.int64,
+            "escapes": np.int64,
         }
         arrays = {
             name: np.asarray(values, dtype=dtypes.get(name, float))

@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 from freegait.command import CommandSchedule, DrivingCommand
 from freegait.geometry import wrap_angle
 from freegait.log import EpisodeLog
+from freegait.stability import energy_margin, longitudinal_margin
 
 Array = NDArray[np.float64]
 
@@ -39,11 +40,29 @@ STALL_DISTANCE_M = 0.01
 
 #: The keys of :func:`compute_metrics`, in output order.
 METRIC_KEYS = (
-    "sim_time_s", "wall_time_s", "ticks", "distance_m", "mean_speed_mps", "yaw_change_rad",
-    "tracking_error_max_m", "heading_error_max_rad", "falls", "min_stability_margin_m",
-    "mean_stability_margin_m", "no_support_ticks", "steps", "foothold_retries",
-    "workspace_violations", "deadlock_escapes", "duty_factor", "stalled", "commands",
-    "tripod_speed_mps", "speed_fraction",
+    "sim_time_s",
+    "wall_time_s",
+    "ticks",
+    "distance_m",
+    "mean_speed_mps",
+    "yaw_change_rad",
+    "tracking_error_max_m",
+    "heading_error_max_rad",
+    "falls",
+    "min_stability_margin_m",
+    "mean_stability_margin_m",
+    "no_support_ticks",
+    "longitudinal_margin_min_m",
+    "energy_margin_min_m",
+    "steps",
+    "foothold_retries",
+    "workspace_violations",
+    "deadlock_escapes",
+    "duty_factor",
+    "stalled",
+    "commands",
+    "tripod_speed_mps",
+    "speed_fraction",
 )
 
 
@@ -147,19 +166,24 @@ def segment_paths(log: EpisodeLog, schedule: CommandSchedule) -> list[SegmentPat
         spot = cmd.radius == 0.0
         zeros = np.zeros(2)
         if not can_move(cmd, length, speed) or spot:
-            out.append(SegmentPath(k, "point", int(first), int(last), p0, yaw0, zeros, p0, 0.0,
-                                   spot))
+            out.append(
+                SegmentPath(k, "point", int(first), int(last), p0, yaw0, zeros, p0, 0.0, spot)
+            )
         elif math.isinf(cmd.radius):
             heading = yaw0 + cmd.crab
             direction = np.array([math.cos(heading), math.sin(heading)])
-            out.append(SegmentPath(k, "line", int(first), int(last), p0, yaw0, direction, p0,
-                                   0.0, False))
+            out.append(
+                SegmentPath(k, "line", int(first), int(last), p0, yaw0, direction, p0, 0.0, False)
+            )
         else:
             ox, oy = cmd.turning_centre
             c, s = math.cos(yaw0), math.sin(yaw0)
             centre = p0 + np.array([c * ox - s * oy, s * ox + c * oy])
-            out.append(SegmentPath(k, "arc", int(first), int(last), p0, yaw0, zeros, centre,
-                                   abs(cmd.radius), False))
+            out.append(
+                SegmentPath(
+                    k, "arc", int(first), int(last), p0, yaw0, zeros, centre, abs(cmd.radius), False
+                )
+            )
     return out
 
 
@@ -189,6 +213,41 @@ def _stalled(log: EpisodeLog, schedule: CommandSchedule, length: float) -> bool:
     turned = np.unwrap(np.r_[ref_yaw, yaw[window]])
     moved = dxy + length * abs(float(turned[-1] - turned[0]))
     return moved < STALL_DISTANCE_M
+
+
+SUPPORT_HOLD_S = 0.03
+"""A support set must hold this long [s] for its margins to count (no instantaneous dips)."""
+
+
+def support_margins(log: EpisodeLog, schedule: CommandSchedule) -> tuple[Array, Array, Array]:
+    """Per tick: longitudinal and energy stability margins [m], and whether they count.
+
+    Margins are computed from the ground truth (feet in contact, centre of mass). A tick
+    counts when its support set has held, or goes on holding, for at least
+    :data:`SUPPORT_HOLD_S`: a leg landing and another lifting at the same instant, seen as a
+    one-tick set in between, is not a dip. The direction of travel is the body heading plus
+    the command's crab angle.
+    """
+    n = log.n_ticks
+    longitudinal = np.full(n, np.nan)
+    energy = np.full(n, np.nan)
+    if n == 0:
+        return longitudinal, energy, np.zeros(0, dtype=bool)
+    contact = np.asarray(log.contact, dtype=bool)
+    crab = np.array([schedule.commands[int(i)].crab for i in log.command_index])
+    heading = log.body_rpy[:, 2] + crab
+    for k in range(n):
+        feet = log.feet_in_world[k][contact[k]]
+        com = log.com_xyz[k]
+        longitudinal[k] = longitudinal_margin(com, feet, (np.cos(heading[k]), np.sin(heading[k])))
+        energy[k] = energy_margin(com, feet)
+    # Runs of an unchanged support set; short runs do not count.
+    dt = float(log.meta.get("control_dt", log.time[1] - log.time[0] if n > 1 else 0.01))
+    change = np.r_[True, np.any(contact[1:] != contact[:-1], axis=1)]
+    run_id = np.cumsum(change) - 1
+    run_length = np.bincount(run_id)
+    counts = run_length[run_id] * dt >= SUPPORT_HOLD_S - 1e-12
+    return longitudinal, energy, counts
 
 
 def compute_metrics(
@@ -243,6 +302,12 @@ def compute_metrics(
     )
     mean_speed = distance / sim_time if sim_time > 0 else 0.0
 
+    longitudinal, energy, counts = support_margins(log, schedule)
+
+    def held_min(values: Array) -> float | None:
+        kept = values[counts]
+        return float(np.min(kept)) if kept.size else None
+
     metrics: dict[str, Any] = {
         "sim_time_s": sim_time,
         "wall_time_s": float(log.meta.get("wall_time_s", 0.0)),
@@ -257,6 +322,8 @@ def compute_metrics(
         # -inf marks ticks with no foot on the ground; they are counted, not averaged.
         "mean_stability_margin_m": float(np.mean(finite_margin)) if finite_margin.size else None,
         "no_support_ticks": int(n - finite_margin.size),
+        "longitudinal_margin_min_m": held_min(longitudinal),
+        "energy_margin_min_m": held_min(energy),
         "steps": int(log.steps[-1]) if n else 0,
         "foothold_retries": int(log.retries[-1]) if n else 0,
         "workspace_violations": int(np.count_nonzero(log.violation)),

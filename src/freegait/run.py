@@ -174,6 +174,7 @@ def run_episode(
                 time=truth.time,
                 body_xyz=truth.body_to_world[:3, 3].copy(),
                 body_rpy=matrix_to_rpy(truth.body_to_world[:3, :3]),
+                com_xyz=truth.com_in_world,
                 feet_in_world=truth.feet_in_world,
                 contact=truth.contact,
                 stance=action.stance,

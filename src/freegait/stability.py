@@ -93,3 +93,84 @@ def static_margin(com: ArrayLike, feet: ArrayLike, gravity: ArrayLike = (0.0, 0.
         return -np.inf
     hull = convex_hull(f @ basis)
     return polygon_margin(np.asarray(com, dtype=float) @ basis, hull)
+
+
+def longitudinal_margin(com: ArrayLike, feet: ArrayLike, direction_xy: ArrayLike) -> float:
+    """Longitudinal stability margin [m] (McGhee and Frank): along the direction of travel.
+
+    The distance from the centre of mass's vertical projection to the support polygon's
+    boundary along the line of travel, the nearer of the front and rear crossings. Outside
+    the polygon it is the (negative) static margin.
+
+    Args:
+        com: (3,) centre of mass [m], world frame (z up).
+        feet: (k, 3) supporting feet [m].
+        direction_xy: direction of travel in the ground plane (need not be unit).
+    """
+    f = np.asarray(feet, dtype=float).reshape(-1, 3)
+    hull = convex_hull(f[:, :2])
+    p = np.asarray(com, dtype=float)[:2]
+    inside = polygon_margin(p, hull)
+    if inside < 0.0 or len(hull) < 3:
+        return min(inside, 0.0)
+    d = np.asarray(direction_xy, dtype=float)
+    d = d / np.hypot(*d)
+    a = hull
+    edge = np.roll(hull, -1, axis=0) - a
+    # Solve p + t d = a + s edge for each edge; keep crossings with s in [0, 1].
+    denom = d[0] * edge[:, 1] - d[1] * edge[:, 0]
+    rel = a - p
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (rel[:, 0] * edge[:, 1] - rel[:, 1] * edge[:, 0]) / denom
+        s = (rel[:, 0] * d[1] - rel[:, 1] * d[0]) / denom
+    ok = np.isfinite(t) & (s >= -1e-12) & (s <= 1 + 1e-12)
+    front = t[ok & (t >= 0)]
+    rear = -t[ok & (t <= 0)]
+    return float(min(front.min(initial=np.inf), rear.min(initial=np.inf)))
+
+
+def energy_margin(com: ArrayLike, feet: ArrayLike) -> float:
+    """Normalised energy stability margin [m] (Hirose): the least rise of the centre of mass
+    needed to tip the robot over an edge of its support polygon.
+
+    For an edge through feet ``a`` and ``b`` (unit direction ``e``), the centre of mass
+    turns about the edge on a circle of radius ``|R|``, ``R`` its offset from the edge line;
+    the highest point of that circle is ``|R| sqrt(1 - e_z^2)`` above the line, so the rise is
+    ``|R| sqrt(1 - e_z^2) - R_z``. The margin is the least rise over the hull's edges; with the
+    centre of mass's projection outside the polygon it is minus the least rise over the edges
+    it lies beyond (the robot tips without rising).
+
+    Args:
+        com: (3,) centre of mass [m], world frame (z up, gravity along -z).
+        feet: (k, 3) supporting feet [m], world frame.
+    """
+    f = np.asarray(feet, dtype=float).reshape(-1, 3)
+    c = np.asarray(com, dtype=float)
+    if len(f) < 3:
+        return -np.inf
+    order = _hull_indices(f[:, :2])
+    if len(order) < 3:
+        return -np.inf
+    a = f[order]
+    b = np.roll(a, -1, axis=0)
+    e = b - a
+    e /= np.linalg.norm(e, axis=1)[:, None]
+    r = c - a
+    radial = r - np.einsum("ij,ij->i", r, e)[:, None] * e
+    rise = np.linalg.norm(radial, axis=1) * np.sqrt(np.clip(1.0 - e[:, 2] ** 2, 0.0, 1.0))
+    rise -= radial[:, 2]
+    # Which side of each edge the projection lies on (CCW hull: left is inside).
+    side = e[:, 0] * (c[1] - a[:, 1]) - e[:, 1] * (c[0] - a[:, 0])
+    beyond = side < 0.0
+    if beyond.any():
+        return -float(np.min(rise[beyond]))
+    return float(np.min(rise))
+
+
+def _hull_indices(points_xy: Array) -> NDArray[np.int64]:
+    """Indices of the CCW convex hull of planar points (as :func:`convex_hull`)."""
+    hull = convex_hull(points_xy)
+    out = []
+    for v in hull:
+        out.append(int(np.argmin(np.hypot(*(points_xy - v).T))))
+    return np.array(out, dtype=np.int64)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+from freegait.controller.periodic import validate_gait
 from freegait.errors import ConfigError
 
 BALANCE_MODES = ("trajectory", "free")
@@ -18,6 +19,10 @@ class ControllerConfig:
         speed: largest progress rate [m/s] along the command (body speed when straight).
         balance: ``"trajectory"`` (4 DOF, paper eq. 7: x-y motion stays on the commanded arc)
             or ``"free"`` (6 DOF, paper eq. 5).
+        gait: ``"free"`` (the paper's step rule) or a fixed-phase baseline: ``"tripod"``,
+            ``"ripple"``, ``"wave"``.
+        duty_factor: support share of the cycle for ``gait = "wave"``, in [0.5, 1)
+            (``None``: one leg at a time, ``1 - 1/n``).
         swing_time: duration [s] of a nominal swing (lift, transfer, lower to the reference height).
         step_height: foot lift [m] above the higher of lift-off point and reference height.
         stroke_fraction: share of the largest workspace-fitted stroke gamma that is used, in (0, 1].
@@ -44,6 +49,8 @@ class ControllerConfig:
 
     speed: float = 0.4
     balance: str = "trajectory"
+    gait: str = "free"
+    duty_factor: float | None = None
     swing_time: float = 0.4
     step_height: float = 0.035
     stroke_fraction: float = 0.9
@@ -73,6 +80,8 @@ class ControllerConfig:
                         name, f"must be one of {', '.join(BALANCE_MODES)}, got {value!r}"
                     )
                 continue
+            if f.name in ("gait", "duty_factor"):
+                continue
             if f.name == "body_height" and value is None:
                 continue
             if f.name == "search_rings":
@@ -96,6 +105,7 @@ class ControllerConfig:
                     raise ConfigError(name, f"must be >= 0 m, got {value!r}")
             elif value <= 0:
                 raise ConfigError(name, f"must be > 0, got {value!r}")
+        validate_gait(self.gait, self.duty_factor)
         if self.min_margin > self.stability_margin:
             raise ConfigError(
                 "controller.min_margin",

@@ -25,6 +25,7 @@ from freegait.controller.balance import (
 )
 from freegait.controller.config import ControllerConfig
 from freegait.controller.gait import choose_lifts, neighbour_winners
+from freegait.controller.periodic import PeriodicGait
 from freegait.controller.swing import Swing, SwingLimits, SwingPhase, advance, search_pattern
 from freegait.controller.types import Action, Observation, Sensors
 from freegait.geometry import planar_exp, rot_x, rot_y, rot_z, transform_points
@@ -86,6 +87,11 @@ class FreeGaitController:
         )
         self._pattern = search_pattern(cfg.search_radius, cfg.search_rings)
         self._spacing = cfg.search_radius / cfg.search_rings
+        self._periodic = (
+            None
+            if cfg.gait == "free"
+            else PeriodicGait.build(cfg.gait, robot.n_legs, cfg.duty_factor)
+        )
         self._command: DrivingCommand | None = None
         self.reset(None)
 
@@ -100,6 +106,7 @@ class FreeGaitController:
         self._swings: dict[int, Swing] = {}
         self._eligible_since: list[float | None] = [None] * n
         self._time: float | None = None
+        self._next_lift: Array | None = None
         self._steps = 0
         self._retries = 0
         self._escapes = 0
@@ -231,6 +238,8 @@ class FreeGaitController:
         threshold = cfg.min_step
         if self._command is not None and self._command.is_stop:
             threshold = max(cfg.min_step, 0.3 * float(np.min(self._ws.radius)))
+        if self._periodic is not None:
+            return self._lift_on_schedule(t, gravity, com, lags, distance >= threshold)
         tolerance = cfg.lag_tolerance * self._stroke
         candidates = neighbour_winners(lags, self._stance, self._neighbours, tolerance)
         candidates &= distance >= threshold
@@ -256,6 +265,39 @@ class FreeGaitController:
         for leg in lifted:
             self._start_swing(leg)
         blocked = [i for i in np.flatnonzero(ready) if i not in lifted]
+        self._unload = max(blocked, key=lambda k: lags[k]) if blocked and not self._swings else None
+        return lifted
+
+    def _lift_on_schedule(
+        self, t: float, gravity: Array, com: Array, lags: Array, worth: NDArray[np.bool_]
+    ) -> list[int]:
+        """Fixed-phase gaits: lift each leg when its phase comes, if the lift is stable.
+
+        A leg whose turn comes while it is still swinging, or whose lift would be unstable,
+        lifts as soon as it can; its next turn stays on the gait's grid. A turn whose step
+        would be pointless (stop command) is skipped.
+        """
+        gait = self._periodic
+        assert gait is not None
+        period = gait.cycle_time(self.config.swing_time)
+        if self._next_lift is None:
+            self._next_lift = gait.first_lifts(t, self.config.swing_time)
+        due = self._stance & (t >= self._next_lift - 1e-9)
+        skipped = due & ~worth
+        if skipped.any():
+            self._next_lift[skipped] = gait.next_lifts(self._next_lift[skipped], t, period)
+            due &= worth
+
+        def margin(support: NDArray[np.bool_]) -> float:
+            return static_margin(com, self._feet[support], gravity)
+
+        lifted = choose_lifts(due, lags, self._stance, margin, self.config.stability_margin)
+        for leg in lifted:
+            self._start_swing(leg)
+            self._next_lift[leg] = gait.next_lifts(
+                np.array([self._next_lift[leg]]), t + 1e-9, period
+            )[0]
+        blocked = [i for i in np.flatnonzero(due) if i not in lifted]
         self._unload = max(blocked, key=lambda k: lags[k]) if blocked and not self._swings else None
         return lifted
 
