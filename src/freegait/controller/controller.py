@@ -271,10 +271,12 @@ class FreeGaitController:
     def _lift_on_schedule(
         self, t: float, gravity: Array, com: Array, lags: Array, worth: NDArray[np.bool_]
     ) -> list[int]:
-        """Fixed-phase gaits: lift each leg when its phase comes, if the lift is stable.
+        """Fixed-phase gaits: lift each leg when its phase comes.
 
-        A leg whose turn comes while it is still swinging, or whose lift would be unstable,
-        lifts as soon as it can; its next turn stays on the gait's grid. A turn whose step
+        The pattern is fixed, so there is no stability check before a lift (that check is
+        part of the free gait's step rule); only a lift that would leave fewer than three
+        feet on the ground waits. A leg whose turn comes while it is still swinging lifts
+        as soon as it lands; its next turn stays on the gait's grid. A turn whose step
         would be pointless (stop command) is skipped.
         """
         gait = self._periodic
@@ -288,17 +290,13 @@ class FreeGaitController:
             self._next_lift[skipped] = gait.next_lifts(self._next_lift[skipped], t, period)
             due &= worth
 
-        def margin(support: NDArray[np.bool_]) -> float:
-            return static_margin(com, self._feet[support], gravity)
-
-        lifted = choose_lifts(due, lags, self._stance, margin, self.config.stability_margin)
+        lifted = choose_lifts(due, lags, self._stance, lambda _: 0.0, -np.inf)
         for leg in lifted:
             self._start_swing(leg)
             self._next_lift[leg] = gait.next_lifts(
                 np.array([self._next_lift[leg]]), t + 1e-9, period
             )[0]
-        blocked = [i for i in np.flatnonzero(due) if i not in lifted]
-        self._unload = max(blocked, key=lambda k: lags[k]) if blocked and not self._swings else None
+        self._unload = None
         return lifted
 
     def _start_swing(self, leg: int) -> None:
