@@ -70,6 +70,19 @@ def _parser() -> argparse.ArgumentParser:
 
     check = sub.add_parser("check", help="validate a scenario file without running it")
     check.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
+
+    sweep = sub.add_parser("sweep", help="run a parameter sweep (docs/sweeps.md); resumable")
+    sweep.add_argument("sweep", metavar="SWEEP", help="sweep TOML file")
+    sweep.add_argument("--out", required=True, metavar="DIR", help="sweep directory")
+    sweep.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="parallel episodes (default: the number of CPUs; 1: in-process)")
+    sweep.add_argument("--engine", default="local", choices=("local", "ray"),
+                       help="local processes (default) or Ray tasks")
+    sweep.add_argument("--address", default=None, metavar="ADDR",
+                       help="Ray cluster address (--engine ray; default: a local Ray instance)")
+    sweep.add_argument("--force", action="store_true",
+                       help="reuse a directory of another sweep (keeps its matching episodes)")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     return parser
 
 
@@ -106,6 +119,9 @@ def _run(scenario: Any, out: str, *, video: bool, quiet: bool, source: str) -> i
     for extra in ("video.mp4", "poster.png"):
         if video and (Path(out) / extra).is_file():
             files[extra] = Path(out) / extra
+    from freegait.report import REPORT_NAME, write_report
+
+    files[REPORT_NAME] = write_report(result, out)
     if not quiet:
         print(_format_summary(result, source, files))
     return EXIT_OK
@@ -164,7 +180,14 @@ def _cmd_check(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from freegait.sweep import sweep_command
+
+    return sweep_command(args)
+
+
 _COMMANDS = {"run": _cmd_run, "demo": _cmd_demo, "robots": _cmd_robots, "check": _cmd_check}
+_COMMANDS["sweep"] = _cmd_sweep
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -156,7 +156,7 @@ def run_episode(
     if video:
         from freegait.video import VideoRecorder
 
-        camera = VideoRecorder(sim, out_dir)  # type: ignore[arg-type]
+        camera = VideoRecorder(sim, out_dir, progress=progress)  # type: ignore[arg-type]
     wall_start = time.perf_counter()
     stroke = 0.0
     try:

@@ -4,7 +4,12 @@
 the robot's body, draws the commanded direction of motion as an arrow and the support
 polygon as thin capsules between the supporting feet, streams the frames to ffmpeg
 (H.264, yuv420p, ``+faststart``, so browsers play the file) and saves one frame as a PNG
-poster. Files are written under temporary names and renamed at :meth:`VideoRecorder.close`,
+poster. During the episode :meth:`VideoRecorder.capture` only stores the joint state of
+each frame; :meth:`VideoRecorder.close` renders and encodes them (with its own progress
+bar), so the simulation's wall time is not inflated by rendering. The terrain is drawn from
+two non-colliding copies (a fine patch that follows the robot and a coarse far field; see
+:class:`freegait.sim.mujoco_model.VisualTerrain`): drawing the 1 cm collision heightfield of
+a whole region is ~5x slower with a software OpenGL. Files are written under temporary names and renamed at :meth:`VideoRecorder.close`,
 so a crash never leaves a half-written ``video.mp4`` that looks complete.
 
 Without a display, ``MUJOCO_GL`` defaults to ``egl`` (set before MuJoCo is imported).
@@ -19,6 +24,7 @@ if not os.environ.get("DISPLAY"):
 
 import contextlib
 import math
+import sys
 import tempfile
 from collections.abc import Generator
 from pathlib import Path
@@ -30,8 +36,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from freegait.errors import ConfigError, SimulationError
+from freegait.sim.mujoco_model import VISUAL_FAR, VISUAL_NEAR, place_visual_patch, visual_terrain
 from freegait.sim.mujoco_sim import MujocoSimulator
 from freegait.stability import convex_hull
+
+#: Frames from which :meth:`VideoRecorder.close` shows a progress bar (progress=None).
+PROGRESS_FRAMES = 50
 
 _ARROW_RGBA = np.array([0.95, 0.15, 0.10, 1.0], dtype=np.float32)
 _SUPPORT_RGBA = np.array([0.10, 0.80, 0.20, 1.0], dtype=np.float32)
@@ -53,8 +63,8 @@ class VideoRecorder:
     Args:
         sim: the simulator to film (after ``reset``).
         out_dir: directory for ``video_name`` and ``poster_name`` (created if missing).
-        width, height: frame size [pixels], even (yuv420p). Default 640 x 480.
-        fps: frames per simulated second. Default 30.
+        width, height: frame size [pixels], even (yuv420p). Default 640 x 360.
+        fps: frames per simulated second. Default 25.
         distance: camera distance [m] (default: 3.5 x the robot's characteristic length
             plus half its body length).
         azimuth, elevation: camera angles [deg] (default 135, -25: from front-left, above).
@@ -64,6 +74,8 @@ class VideoRecorder:
         shadows: render shadows. Off by default: with Mesa's software renderer they cost
             about 2.5x (640 x 480 over a 6 m x 6 m, 1 cm heightfield: ~0.17 s per frame
             without, ~0.45 s with, on 2 cores).
+        progress: progress bar on stderr while rendering at :meth:`close`: True always,
+            False never, None when there are at least ``PROGRESS_FRAMES`` frames.
     """
 
     def __init__(
@@ -72,8 +84,8 @@ class VideoRecorder:
         out_dir: str | os.PathLike[str],
         *,
         width: int = 640,
-        height: int = 480,
-        fps: float = 30.0,
+        height: int = 360,
+        fps: float = 25.0,
         distance: float | None = None,
         azimuth: float = 135.0,
         elevation: float = -25.0,
@@ -82,6 +94,7 @@ class VideoRecorder:
         poster_name: str = "poster.png",
         quality: float = 7.0,
         shadows: bool = False,
+        progress: bool | None = None,
     ) -> None:
         self.width = _check_size("video.width", width)
         self.height = _check_size("video.height", height)
@@ -100,6 +113,11 @@ class VideoRecorder:
         vis = model.vis.global_
         vis.offwidth = max(int(vis.offwidth), self.width)
         vis.offheight = max(int(vis.offheight), self.height)
+        # The drawn terrain: a fine patch that follows the robot over a coarse far field
+        # (freegait.sim.mujoco_model.VisualTerrain); placed before the context uploads it.
+        self._view, self._far = visual_terrain(model, sim.terrain)
+        self._patch_centre = np.array(sim.data.xpos[model.body("torso").id][:2], dtype=float)
+        place_visual_patch(model, sim.terrain, self._view, self._far, *self._patch_centre)
         self._renderer = mujoco.Renderer(model, height=self.height, width=self.width)
         self.camera = mujoco.MjvCamera()
         self.camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
@@ -117,6 +135,9 @@ class VideoRecorder:
 
         self._next_time: float | None = None
         self._frames = 0
+        self._pending: list[tuple[float, NDArray[np.float64], Any, Any]] = []
+        self._poster_index: int | None = None
+        self.progress = progress
         self._poster: NDArray[np.uint8] | None = None
         self._writer: Generator[Any, Any, Any] | None = None
         self._tmp_video: Path | None = None
@@ -133,13 +154,32 @@ class VideoRecorder:
             support: the supporting legs, an (n,) bool mask (drawn as the convex hull of
                 those feet), or (k, 3) world points of the support polygon.
         """
+        return self._render(self.sim.data, direction, support)
+
+    def _render(self, data: Any, direction: ArrayLike | float | None,
+                support: ArrayLike | None) -> NDArray[np.uint8]:
         r = self._renderer
-        r.update_scene(self.sim.data, camera=self.camera, scene_option=self._option)
+        self._follow_patch(data)
+        r.update_scene(data, camera=self.camera, scene_option=self._option)
         if direction is not None:
-            self._draw_arrow(direction)
+            self._draw_arrow(data, direction)
         if support is not None:
-            self._draw_support(support)
+            self._draw_support(data, support)
         return r.render().copy()
+
+    def _follow_patch(self, data: Any) -> None:
+        """Move the fine terrain patch under the robot once it has walked a quarter of it."""
+        model = self.sim.model
+        xy = data.xpos[self.camera.trackbodyid][:2]
+        if np.max(np.abs(xy - self._patch_centre)) < 0.25 * self._view.near_size:
+            return
+        self._patch_centre = np.array(xy, dtype=float)
+        place_visual_patch(model, self.sim.terrain, self._view, self._far, *xy)
+        gid = model.geom(VISUAL_NEAR).id
+        data.geom_xpos[gid] = model.geom_pos[gid]  # static geom: as mj_kinematics would
+        ctx = self._renderer._mjr_context
+        for name in (VISUAL_NEAR, VISUAL_FAR):
+            mujoco.mjr_uploadHField(model, ctx, model.hfield(name).id)
 
     def _add_connector(self, kind: int, width: float, a: NDArray[np.float64],
                        b: NDArray[np.float64], rgba: NDArray[np.float32]) -> None:
@@ -152,9 +192,12 @@ class VideoRecorder:
         g.category = mujoco.mjtCatBit.mjCAT_DECOR
         scn.ngeom += 1
 
-    def _draw_arrow(self, direction: ArrayLike | float) -> None:
+    def _draw_arrow(self, data: Any, direction: ArrayLike | float) -> None:
         sim = self.sim
-        pose = sim.body_to_world()
+        torso = self.camera.trackbodyid
+        pose = np.eye(4)
+        pose[:3, :3] = data.xmat[torso].reshape(3, 3)
+        pose[:3, 3] = data.xpos[torso]
         if np.ndim(direction) == 0:
             angle = float(direction)  # type: ignore[arg-type]
             v = np.array([math.cos(angle), math.sin(angle), 0.0])
@@ -170,9 +213,9 @@ class VideoRecorder:
         end = start + w / norm * 0.8 * sim.robot.body_length
         self._add_connector(mujoco.mjtGeom.mjGEOM_ARROW, 0.012, start, end, _ARROW_RGBA)
 
-    def _draw_support(self, support: ArrayLike) -> None:
+    def _draw_support(self, data: Any, support: ArrayLike) -> None:
         s = np.asarray(support)
-        feet = self.sim.data.site_xpos[self.sim._foot_sites]
+        feet = data.site_xpos[self.sim._foot_sites]
         if s.dtype == bool:
             if s.shape != (self.sim.robot.n_legs,):
                 raise SimulationError(f"support mask must have shape ({self.sim.robot.n_legs},)")
@@ -194,21 +237,56 @@ class VideoRecorder:
     # ---- recording ------------------------------------------------------------------------
     def capture(self, direction: ArrayLike | float | None = None,
                 support: ArrayLike | None = None, *, force: bool = False) -> bool:
-        """Render and write a frame if one is due (or ``force``); True if it wrote one."""
+        """Take a frame if one is due (or ``force``); True if it took one.
+
+        Only the state (joint positions) and the overlays are stored here; the frames are
+        rendered and encoded at :meth:`close`, so the simulation loop is not slowed by
+        rendering and the two get separate progress bars.
+        """
         if self._closed:
             raise SimulationError("VideoRecorder is closed")
         t = float(self.sim.data.time)
         if not force and self._next_time is not None and t < self._next_time - 1e-9:
             return False
-        frame = self.render(direction, support)
-        self._write(frame)
+        if direction is not None and np.ndim(direction) == 0:
+            direction = float(direction)  # type: ignore[arg-type]
+        elif direction is not None:
+            direction = np.array(direction, dtype=float)
+        kept = None if support is None else np.array(support)
+        self._pending.append((t, self.sim.data.qpos.copy(), direction, kept))
         if self._next_time is None:
             self._next_time = t
         while self._next_time <= t + 1e-9:
             self._next_time += 1.0 / self.fps
-        if self.poster_time is None or (self._poster is None and t >= self.poster_time - 1e-9):
-            self._poster = frame
+        if self.poster_time is None or (self._poster_index is None
+                                        and t >= self.poster_time - 1e-9):
+            self._poster_index = len(self._pending) - 1
         return True
+
+    def _render_pending(self) -> None:
+        """Render and encode the stored frames (a progress bar when it takes a while)."""
+        model = self.sim.model
+        data = mujoco.MjData(model)
+        bar = None
+        if self.progress or (self.progress is None and len(self._pending) >= PROGRESS_FRAMES):
+            from tqdm import tqdm
+
+            bar = tqdm(total=len(self._pending), desc="rendering", unit="frame",
+                       file=sys.stderr, leave=False, dynamic_ncols=True)
+        try:
+            for k, (t, qpos, direction, support) in enumerate(self._pending):
+                data.qpos[:] = qpos
+                data.time = t
+                mujoco.mj_kinematics(model, data)
+                frame = self._render(data, direction, support)
+                self._write(frame)
+                if k == self._poster_index:
+                    self._poster = frame
+                if bar is not None:
+                    bar.update(1)
+        finally:
+            if bar is not None:
+                bar.close()
 
     def _write(self, frame: NDArray[np.uint8]) -> None:
         if self._writer is None:
@@ -230,8 +308,8 @@ class VideoRecorder:
 
     @property
     def frames(self) -> int:
-        """Number of frames written so far."""
-        return self._frames
+        """Number of frames taken so far (rendered at :meth:`close`)."""
+        return len(self._pending)
 
     def close(self) -> tuple[Path, Path] | None:
         """Finish the video and the poster; returns their paths (None if no frame)."""
@@ -239,6 +317,9 @@ class VideoRecorder:
             return None
         self._closed = True
         try:
+            if not self._pending:
+                return None
+            self._render_pending()
             if self._writer is None or self._poster is None:
                 return None
             self._writer.close()

@@ -79,8 +79,18 @@ from freegait.robot.model import RobotModel
 
 #: Name of the free-floating body.
 TORSO = "torso"
-#: Name of the terrain heightfield geom.
+#: Name of the terrain heightfield geom (collides; in COLLISION_GROUP, not drawn).
 TERRAIN_GEOM = "terrain"
+#: Geom group of the collision terrain: hidden by MuJoCo's default visual options.
+COLLISION_GROUP = 3
+#: Names of the drawn, non-colliding copies of the terrain (see VisualTerrain).
+VISUAL_NEAR = "terrain_near"
+VISUAL_FAR = "terrain_far"
+#: Side [m] of the fine patch drawn around the robot, and the far field's spacing [m].
+VISUAL_NEAR_SIZE = 1.6
+VISUAL_FAR_RESOLUTION = 0.05
+#: The far field is drawn this much [m] lower where the patch covers it.
+VISUAL_FAR_DROP = 0.02
 
 # Collision bits: robot geoms (type 2) touch only terrain geoms (affinity 2), never each other.
 _ROBOT_CONTYPE, _ROBOT_CONAFFINITY = 2, 1
@@ -102,6 +112,10 @@ class PhysicsParams:
         solref: contact ``(timeconst [s], dampratio)``.
         solimp: contact impedance ``(dmin, dmax, width [m])``.
         impratio: ratio of frictional to normal constraint impedance (elliptic cones).
+        touch_cone: half-angle [rad] of the cone about the body's -z axis within which a
+            contact on the foot sphere is felt by the foot's touch sensor (the sole; about
+            40 deg by default): a foot resting on the rim of a pit or pushed against its wall
+            feels nothing (module docstring, "Foot sensing").
     """
 
     kp: float = 40.0
@@ -114,6 +128,7 @@ class PhysicsParams:
     solref: tuple[float, float] = (0.005, 1.0)
     solimp: tuple[float, float, float] = (0.95, 0.99, 0.001)
     impratio: float = 10.0
+    touch_cone: float = 0.7
 
     def __post_init__(self) -> None:
         for name in ("kp", "dampratio", "torque_limit", "friction", "foot_radius", "impratio"):
@@ -124,6 +139,9 @@ class PhysicsParams:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
                 raise ConfigError(f"sim.{name}", f"must be a finite number >= 0, got {value!r}")
+        cone = self.touch_cone
+        if not isinstance(cone, (int, float)) or not 0.05 <= cone <= 1.5:
+            raise ConfigError("sim.touch_cone", f"must be in [0.05, 1.5] rad, got {cone!r}")
 
 
 def _check_region(region: Sequence[float], resolution: float) -> tuple[float, float, float, float]:
@@ -215,6 +233,154 @@ def _add_terrain(
     geom.solref = list(solref)
     geom.solimp = [*solimp, 0.5, 2.0]
     geom.condim = 3
+    geom.group = COLLISION_GROUP  # not drawn: the visual copies below are
+    _add_visual_terrain(spec, terrain, (sx0, sx1, sy0, sy1), resolution, lo, span)
+
+
+def _visual_scale(lo: float, span: float) -> tuple[float, float]:
+    """Base z and elevation range of the visual heightfields (see VisualTerrain)."""
+    return lo - VISUAL_FAR_DROP, span + VISUAL_FAR_DROP
+
+
+@dataclass(frozen=True)
+class VisualTerrain:
+    """Where the drawn terrain is: a fine patch near the robot over a coarse far field.
+
+    Rendering a 1 cm heightfield over a whole region costs ~2 us per sample per frame with
+    a software OpenGL (0.5 s a frame for 7 m x 7 m), so the renderer draws two copies that
+    never collide instead: ``terrain_near``, a ``near_size`` square at the collision
+    resolution that :class:`freegait.video.VideoRecorder` moves with the robot, and
+    ``terrain_far``, the region at ``far_resolution`` with the patch carved out (dropped
+    below the patch), so the two never overlap.
+    """
+
+    lo: float
+    span: float
+    resolution: float
+    near_size: float
+    far_resolution: float
+    far_origin: tuple[float, float]
+    far_shape: tuple[int, int]
+
+    def near_samples(self) -> int:
+        return round(self.near_size / self.resolution) + 1
+
+    def near_corner(self, x: float, y: float) -> tuple[float, float]:
+        """Lower-left sample of the patch centred near (x, y), on the sample lattice."""
+        res, half = self.resolution, 0.5 * self.near_size
+        return ((round((x - half) / res - 0.5) + 0.5) * res,
+                (round((y - half) / res - 0.5) + 0.5) * res)
+
+    def near_data(self, terrain: object, x0: float, y0: float) -> np.ndarray:
+        n = self.near_samples()
+        hf = terrain.heightfield(  # type: ignore[attr-defined]
+            x0, x0 + (n - 1) * self.resolution, y0, y0 + (n - 1) * self.resolution,
+            self.resolution,
+        )
+        h = np.asarray(hf.heights, dtype=float)[:n, :n]
+        base, scale = _visual_scale(self.lo, self.span)
+        return np.clip((h - base) / scale, 0.0, 1.0)
+
+    def far_data(self, far_heights: np.ndarray, x0: float, y0: float) -> np.ndarray:
+        """Far-field data with the patch at lower-left (x0, y0) carved out."""
+        base, scale = _visual_scale(self.lo, self.span)
+        data = np.clip((far_heights - base) / scale, 0.0, 1.0)
+        fx0, fy0 = self.far_origin
+        r = self.far_resolution
+        size = (self.near_samples() - 1) * self.resolution
+        i0 = math.ceil((x0 - fx0) / r) + 1
+        i1 = math.floor((x0 + size - fx0) / r) - 1
+        j0 = math.ceil((y0 - fy0) / r) + 1
+        j1 = math.floor((y0 + size - fy0) / r) - 1
+        ny, nx = data.shape
+        if i1 >= i0 and j1 >= j0:
+            data[max(j0, 0):min(j1 + 1, ny), max(i0, 0):min(i1 + 1, nx)] = 0.0
+        return data
+
+
+def _add_hfield_geom(spec: mujoco.MjSpec, name: str, x0: float, y0: float, res: float,
+                     data: np.ndarray, base: float, scale: float) -> None:
+    ny, nx = data.shape
+    asset = spec.add_hfield()
+    asset.name = name
+    asset.nrow, asset.ncol = ny, nx
+    rx, ry = 0.5 * (nx - 1) * res, 0.5 * (ny - 1) * res
+    asset.size = [rx, ry, scale, 0.05]
+    asset.userdata = data.ravel().astype(np.float32).tolist()
+    geom = spec.worldbody.add_geom()
+    geom.name = name
+    geom.type = mujoco.mjtGeom.mjGEOM_HFIELD
+    geom.hfieldname = name
+    geom.pos = [x0 + rx, y0 + ry, base]
+    geom.material = "ground_mat"
+    geom.contype = geom.conaffinity = 0
+    geom.group = 0
+
+
+def _add_visual_terrain(spec: mujoco.MjSpec, terrain: object,
+                        bounds: tuple[float, float, float, float], resolution: float,
+                        lo: float, span: float) -> None:
+    sx0, sx1, sy0, sy1 = bounds
+    far_res = max(VISUAL_FAR_RESOLUTION, resolution)
+    fx0 = (math.floor(sx0 / far_res - 0.5) + 0.5) * far_res
+    fy0 = (math.floor(sy0 / far_res - 0.5) + 0.5) * far_res
+    fx1 = (math.ceil(sx1 / far_res - 0.5) + 0.5) * far_res
+    fy1 = (math.ceil(sy1 / far_res - 0.5) + 0.5) * far_res
+    far = np.asarray(terrain.heightfield(fx0, fx1, fy0, fy1, far_res).heights,  # type: ignore[attr-defined]
+                     dtype=float)
+    near_size = min(VISUAL_NEAR_SIZE, sx1 - sx0, sy1 - sy0)
+    near_size = max(2, round(near_size / resolution)) * resolution
+    view = VisualTerrain(lo=lo, span=span, resolution=resolution, near_size=near_size,
+                         far_resolution=far_res, far_origin=(fx0, fy0),
+                         far_shape=far.shape)
+    x0, y0 = view.near_corner(0.0, 0.0)
+    base, scale = _visual_scale(lo, span)
+    _add_hfield_geom(spec, VISUAL_NEAR, x0, y0, resolution, view.near_data(terrain, x0, y0),
+                     base, scale)
+    _add_hfield_geom(spec, VISUAL_FAR, fx0, fy0, far_res, view.far_data(far, x0, y0),
+                     base, scale)
+
+
+def visual_terrain(model: mujoco.MjModel, terrain: object) -> tuple[VisualTerrain, np.ndarray]:
+    """The :class:`VisualTerrain` of a compiled model, and its far-field heights [m]."""
+    def grid(name: str) -> tuple[float, float, float, int, int]:
+        g = model.geom(name)
+        h = model.hfield(name)
+        nrow, ncol = int(h.nrow[0]), int(h.ncol[0])
+        rx, ry = float(h.size[0]), float(h.size[1])
+        return (float(g.pos[0]) - rx, float(g.pos[1]) - ry, 2 * rx / (ncol - 1), nrow, ncol)
+
+    coll = model.hfield(TERRAIN_GEOM)
+    lo = float(model.geom(TERRAIN_GEOM).pos[2])
+    span = float(coll.size[2])
+    _, _, res, _, _ = grid(TERRAIN_GEOM)
+    _, _, _, _, near_n = grid(VISUAL_NEAR)
+    fx0, fy0, far_res, fny, fnx = grid(VISUAL_FAR)
+    far = np.asarray(terrain.heightfield(  # type: ignore[attr-defined]
+        fx0, fx0 + (fnx - 1) * far_res, fy0, fy0 + (fny - 1) * far_res, far_res).heights,
+        dtype=float)[:fny, :fnx]
+    view = VisualTerrain(lo=lo, span=span, resolution=res, near_size=(near_n - 1) * res,
+                         far_resolution=far_res, far_origin=(fx0, fy0), far_shape=(fny, fnx))
+    return view, far
+
+
+def place_visual_patch(model: mujoco.MjModel, terrain: object, view: VisualTerrain,
+                       far: np.ndarray, x: float, y: float) -> tuple[float, float]:
+    """Centre the drawn fine patch near (x, y): rewrites both visual heightfields' data and
+    the patch's position in ``model`` (re-upload them to a render context afterwards).
+    Returns the patch's lower-left sample. Physics is untouched: neither copy collides."""
+    x0, y0 = view.near_corner(x, y)
+    near = model.hfield(VISUAL_NEAR)
+    n = view.near_samples()
+    adr = int(model.hfield_adr[near.id])
+    model.hfield_data[adr:adr + n * n] = view.near_data(terrain, x0, y0).ravel()
+    half = 0.5 * (n - 1) * view.resolution
+    gid = model.geom(VISUAL_NEAR).id
+    model.geom_pos[gid, :2] = [x0 + half, y0 + half]
+    fid = model.hfield(VISUAL_FAR).id
+    fadr = int(model.hfield_adr[fid])
+    model.hfield_data[fadr:fadr + far.size] = view.far_data(far, x0, y0).ravel()
+    return x0, y0
 
 
 def _robot_geom(body: mujoco.MjsBody, name: str, rgba: Sequence[float],
@@ -308,7 +474,8 @@ def build_spec(
     link_radius = {"coxa": 0.012, "femur": 0.010, "tibia": 0.008}
     colours = {"coxa": (0.3, 0.3, 0.3, 1), "femur": (0.75, 0.75, 0.78, 1),
                "tibia": (0.55, 0.55, 0.6, 1)}
-    for spec_leg in robot.legs:
+    q_ref, _ = robot.ik(robot.references_in_body)
+    for index, spec_leg in enumerate(robot.legs):
         leg = spec_leg.geometry
         parent = torso
         links = (
@@ -364,11 +531,20 @@ def build_spec(
         site.pos = [leg.tibia, 0.0, 0.0]
         site.size = [0.002, 0.002, 0.002]
         site.rgba = [0, 0, 0, 0]
+        # The touch zone is the sole: a disc under the foot, upright in the body frame at the
+        # reference pose, holding the points of the foot sphere within touch_cone of the
+        # body's -z (module docstring, "Foot sensing").
+        tilt = float(q_ref[index, 1] - q_ref[index, 2])
+        r = p.foot_radius
+        top = r * math.cos(p.touch_cone)  # the disc spans 1.5 r .. top below the centre
+        half = 0.5 * (1.5 * r - top)
+        depth = top + half
         touch = parent.add_site()
         touch.name = f"{leg.name}_touch"
-        touch.type = mujoco.mjtGeom.mjGEOM_SPHERE
-        touch.pos = [leg.tibia, 0.0, 0.0]
-        touch.size = [1.5 * p.foot_radius, 0.0, 0.0]
+        touch.type = mujoco.mjtGeom.mjGEOM_CYLINDER
+        touch.pos = [leg.tibia - depth * math.sin(tilt), 0.0, -depth * math.cos(tilt)]
+        touch.quat = [math.cos(tilt / 2), 0.0, math.sin(tilt / 2), 0.0]
+        touch.size = [r * math.sin(p.touch_cone), half, 0.0]
         touch.rgba = [0, 0, 0, 0]
 
     for spec_leg in robot.legs:
@@ -425,7 +601,24 @@ def build_model(
     """
     spec = build_spec(robot, terrain, region=region, physics_dt=physics_dt,
                       hfield_resolution=hfield_resolution, params=params)
-    return spec.compile()
+    model = spec.compile()
+    # The compiler rescales each heightfield's data to [0, 1]; the visual copies share the
+    # collision field's scale, so write their data again as meant.
+    view, far = visual_terrain(model, terrain)
+    place_visual_patch(model, terrain, view, far, 0.0, 0.0)
+    return model
 
 
-__all__ = ["TERRAIN_GEOM", "TORSO", "PhysicsParams", "build_model", "build_spec"]
+__all__ = [
+    "COLLISION_GROUP",
+    "TERRAIN_GEOM",
+    "TORSO",
+    "VISUAL_FAR",
+    "VISUAL_NEAR",
+    "PhysicsParams",
+    "VisualTerrain",
+    "build_model",
+    "build_spec",
+    "place_visual_patch",
+    "visual_terrain",
+]
