@@ -252,6 +252,16 @@ class FreeGaitController:
                 ready[i] = t - since >= cfg.duty_delay - 1e-12
             else:
                 self._eligible_since[i] = None
+        # A leg being unloaded keeps its turn while the sway, which changes every lag,
+        # brings the body over the other feet.
+        keep = self._unload
+        if (
+            keep is not None
+            and self._stance[keep]
+            and not self._swings
+            and distance[keep] >= threshold
+        ):
+            ready[keep] = True
         if not ready.any():
             self._unload = None
             return []
@@ -265,7 +275,10 @@ class FreeGaitController:
         for leg in lifted:
             self._start_swing(leg)
         blocked = [i for i in np.flatnonzero(ready) if i not in lifted]
-        self._unload = max(blocked, key=lambda k: lags[k]) if blocked and not self._swings else None
+        if not blocked or self._swings:
+            self._unload = None
+        elif keep not in blocked:
+            self._unload = max(blocked, key=lambda k: lags[k])
         return lifted
 
     def _lift_on_schedule(
@@ -413,21 +426,35 @@ class FreeGaitController:
             )
             theta, shift = planar_exp(self._twist, -du)
             planar_rot, planar_shift = rot_z(theta), np.array([shift[0], shift[1], 0.0])
+        # The balance motion, then a correction: the unloading sway or the return to the
+        # path. If the two together would break a limit, each alone is tried.
+        extra = np.zeros(3)
         if self._unload is not None and not self._swings:
-            planar_shift = planar_shift + self._unload_shift(self._unload, com, dt)
+            extra = self._unload_shift(self._unload, com, dt)
         elif cfg.balance == "trajectory" and self._escape_until is None and self._rate > 0.0:
-            planar_shift = planar_shift + self._path_return(dt)
+            extra = self._path_return(dt)
+        options = [(planar_rot, planar_shift + extra)]
+        if np.any(extra):
+            options += [(planar_rot, planar_shift), (np.eye(3), extra)]
 
-        wanted = float(np.hypot(*planar_shift[:2])) + self._length * abs(
-            np.arctan2(planar_rot[1, 0], planar_rot[0, 0])
-        )
+        def size(rot: Array, shift: Array) -> float:
+            return float(np.hypot(*shift[:2])) + self._length * abs(
+                np.arctan2(rot[1, 0], rot[0, 0])
+            )
+
+        wanted = size(*options[0])
         before_excess = self._ws.excess(feet)[stance]
         before_margin = static_margin(com, support, gravity)
-        for scale in (1.0, 0.5, 0.25, 0.125, 0.0):
-            transform = self._compose(dz, posture_rot, planar_rot, planar_shift, scale)
-            if self._feasible(transform, stance, before_excess, before_margin, gravity, com):
-                progressing = scale > 0.0 and wanted > 1e-7
-                return transform, progressing, scale < 1.0 and wanted > 1e-7
+        for rot, shift in options:
+            for scale in (1.0, 0.5, 0.25, 0.125):
+                transform = self._compose(dz, posture_rot, rot, shift, scale)
+                if self._feasible(transform, stance, before_excess, before_margin, gravity, com):
+                    moved = scale * size(rot, shift)
+                    progressing = moved > 1e-7
+                    return transform, progressing, wanted > 1e-7 and moved < wanted - 1e-12
+        transform = self._compose(dz, posture_rot, np.eye(3), np.zeros(3), 1.0)
+        if self._feasible(transform, stance, before_excess, before_margin, gravity, com):
+            return transform, False, wanted > 1e-7
         return np.eye(4), False, wanted > 1e-7
 
     @staticmethod
