@@ -10,34 +10,71 @@ per call in a loop that runs every tick.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
 
 
-def convex_hull(points_xy: ArrayLike) -> Array:
-    """Counter-clockwise convex hull (m, 2) of planar points (k, 2); collinear points dropped."""
-    pts = np.asarray(points_xy, dtype=float).reshape(-1, 2)
-    pts = pts[np.lexsort((pts[:, 1], pts[:, 0]))]
+def _hull_list(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Monotone-chain hull on plain floats (the hot path: a few points, every tick)."""
+    pts = sorted(points)
     if len(pts) <= 2:
         return pts
 
-    def half(seq: Array) -> list[Array]:
-        out: list[Array] = []
-        for p in seq:
+    def half(seq: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        out: list[tuple[float, float]] = []
+        for px, py in seq:
             while len(out) >= 2:
-                a, b = out[-2], out[-1]
-                if (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) <= 1e-15:
+                (ax, ay), (bx, by) = out[-2], out[-1]
+                if (bx - ax) * (py - ay) - (by - ay) * (px - ax) <= 1e-15:
                     out.pop()
                 else:
                     break
-            out.append(p)
+            out.append((px, py))
         return out
 
-    lower = half(pts)
-    upper = half(pts[::-1])
-    return np.array(lower[:-1] + upper[:-1])
+    return half(pts)[:-1] + half(pts[::-1])[:-1]
+
+
+def convex_hull(points_xy: ArrayLike) -> Array:
+    """Counter-clockwise convex hull (m, 2) of planar points (k, 2); collinear points dropped."""
+    pts = np.asarray(points_xy, dtype=float).reshape(-1, 2)
+    hull = _hull_list([(float(x), float(y)) for x, y in pts])
+    return np.array(hull, dtype=float).reshape(-1, 2)
+
+
+def _margin_list(px: float, py: float, poly: list[tuple[float, float]]) -> float:
+    """:func:`polygon_margin` on plain floats."""
+    m = len(poly)
+    if m == 0:
+        return -math.inf
+    if m == 1:
+        return -math.hypot(px - poly[0][0], py - poly[0][1])
+    if m == 2:
+        (ax, ay), (bx, by) = poly
+        ex, ey = bx - ax, by - ay
+        t = min(max(((px - ax) * ex + (py - ay) * ey) / max(ex * ex + ey * ey, 1e-300), 0.0), 1.0)
+        return -math.hypot(px - (ax + t * ex), py - (ay + t * ey))
+    inside = math.inf
+    for k in range(m):
+        ax, ay = poly[k]
+        bx, by = poly[(k + 1) % m]
+        ex, ey = bx - ax, by - ay
+        inside = min(inside, (ex * (py - ay) - ey * (px - ax)) / math.hypot(ex, ey))
+    if inside >= 0.0:
+        return inside
+    # Outside: the true distance to the polygon, measured to the nearest edge segment.
+    best = math.inf
+    for k in range(m):
+        ax, ay = poly[k]
+        bx, by = poly[(k + 1) % m]
+        ex, ey = bx - ax, by - ay
+        t = min(max(((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
+        best = min(best, math.hypot(px - (ax + t * ex), py - (ay + t * ey)))
+    return -best
 
 
 def polygon_margin(point_xy: ArrayLike, polygon_ccw: ArrayLike) -> float:
@@ -46,30 +83,9 @@ def polygon_margin(point_xy: ArrayLike, polygon_ccw: ArrayLike) -> float:
     With fewer than three vertices the polygon has no interior and the margin is minus the
     distance to the segment or point (never positive).
     """
-    p = np.asarray(point_xy, dtype=float)
-    poly = np.asarray(polygon_ccw, dtype=float)
-    if len(poly) == 0:
-        return -np.inf
-    if len(poly) == 1:
-        return -float(np.hypot(*(p - poly[0])))
-    if len(poly) == 2:
-        a, b = poly
-        ab = b - a
-        t = np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-300), 0.0, 1.0)
-        return -float(np.hypot(*(p - (a + t * ab))))
-    a = poly
-    b = np.roll(poly, -1, axis=0)
-    edge = b - a
-    length = np.hypot(edge[:, 0], edge[:, 1])
-    cross = edge[:, 0] * (p[1] - a[:, 1]) - edge[:, 1] * (p[0] - a[:, 0])
-    signed = cross / length
-    inside = float(np.min(signed))
-    if inside >= 0:
-        return inside
-    # Outside: the true distance to the polygon, measured to the nearest edge segment.
-    t = np.clip(np.einsum("ij,ij->i", p - a, edge) / length**2, 0.0, 1.0)
-    nearest = a + t[:, None] * edge
-    return -float(np.min(np.hypot(*(p - nearest).T)))
+    px, py = (float(c) for c in np.asarray(point_xy, dtype=float).reshape(2))
+    poly = [(float(x), float(y)) for x, y in np.asarray(polygon_ccw, dtype=float).reshape(-1, 2)]
+    return _margin_list(px, py, poly)
 
 
 def static_margin(com: ArrayLike, feet: ArrayLike, gravity: ArrayLike = (0.0, 0.0, -1.0)) -> float:
@@ -91,8 +107,10 @@ def static_margin(com: ArrayLike, feet: ArrayLike, gravity: ArrayLike = (0.0, 0.
     f = np.asarray(feet, dtype=float).reshape(-1, 3)
     if len(f) == 0:
         return -np.inf
-    hull = convex_hull(f @ basis)
-    return polygon_margin(np.asarray(com, dtype=float) @ basis, hull)
+    projected = f @ basis
+    cx, cy = (float(v) for v in np.asarray(com, dtype=float) @ basis)
+    hull = _hull_list([(float(x), float(y)) for x, y in projected])
+    return _margin_list(cx, cy, hull)
 
 
 def longitudinal_margin(com: ArrayLike, feet: ArrayLike, direction_xy: ArrayLike) -> float:
