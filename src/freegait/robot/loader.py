@@ -26,6 +26,7 @@ field and the leg.
 
 from __future__ import annotations
 
+import functools
 import math
 import tomllib
 from collections.abc import Mapping
@@ -231,10 +232,27 @@ def resolve_robot(model: str, base_dir: str | Path | None = None) -> RobotModel:
     if not isinstance(model, str) or not model:
         raise _err("model", f"must be a built-in name ({', '.join(BUILTIN_ROBOTS)}) or a path")
     if model in BUILTIN_ROBOTS:
-        return builtin_robot(model)
+        return _builtin_cached(model)
     if model.endswith(".toml") or "/" in model or "\\" in model:
         path = Path(model).expanduser()
         if not path.is_absolute() and base_dir is not None:
             path = Path(base_dir) / path
-        return load_robot(path)
+        try:
+            stat = path.resolve().stat()
+        except OSError:
+            return load_robot(path)  # raises the clear error about the missing file
+        return _file_cached(str(path.resolve()), stat.st_mtime_ns, stat.st_size)
     return builtin_robot(model)  # raises the ConfigError listing the built-ins
+
+
+# Robot models are immutable and checking one (every leg against its whole workspace) costs
+# more than a short episode, so each is built once per process; a file is read again when
+# it changes.
+@functools.cache
+def _builtin_cached(name: str) -> RobotModel:
+    return builtin_robot(name)
+
+
+@functools.lru_cache(maxsize=64)
+def _file_cached(path: str, mtime_ns: int, size: int) -> RobotModel:
+    return load_robot(Path(path))

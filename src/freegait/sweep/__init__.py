@@ -1,0 +1,298 @@
+"""Sweeps: parameter studies over a base scenario, run in parallel, resumable.
+
+``freegait sweep SWEEP.toml --out DIR [--workers N] [--engine local|ray] [--address ADDR]``
+runs every episode of the grid (the Cartesian product of the axes) and writes
+``DIR/results.csv``, ``DIR/summary.md``, ``DIR/summary.json`` and ``DIR/*.png``. The format,
+engines, outputs and statistics are described in ``docs/sweeps.md``.
+
+Python API::
+
+    from freegait.sweep import load_sweep, run_sweep
+    outcome = run_sweep(load_sweep("examples/sweep_density.toml"), "out/density", workers=2)
+    print(outcome.summary["cells"][0]["success_rate"])
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from freegait.errors import FreegaitError
+from freegait.metrics import METRIC_KEYS
+from freegait.sweep.engines import ENGINES, default_workers, make_engine, process_pool
+from freegait.sweep.grid import Episode, build_scenario, build_scenarios, expand
+from freegait.sweep.spec import SweepError, SweepSpec, format_value, load_sweep, sweep_from_dict
+from freegait.sweep.store import (
+    EPISODES_FILE,
+    META_FILE,
+    RESULTS_FILE,
+    SweepStore,
+    decode_number,
+    read_jsonl,
+)
+from freegait.sweep.summary import summarize, summary_markdown
+
+__all__ = [
+    "ENGINES",
+    "SweepError",
+    "SweepInterruptedError",
+    "SweepOutcome",
+    "SweepSpec",
+    "load_sweep",
+    "results_table",
+    "run_sweep",
+    "sweep_from_dict",
+]
+
+#: Grids up to this many points are checked in this process; larger ones by worker processes.
+CHECK_IN_PROCESS = 1000
+
+
+class SweepInterruptedError(FreegaitError):
+    """The sweep was stopped (Ctrl-C) before every episode ran; the finished ones are kept."""
+
+    def __init__(self, done: int, total: int, out: Path) -> None:
+        self.done, self.total, self.out = done, total, out
+        super().__init__(
+            f"interrupted; {done} of {total} episodes are saved in {out / EPISODES_FILE}: "
+            "run the same command again to finish the rest"
+        )
+
+
+@dataclass(frozen=True)
+class SweepOutcome:
+    """What :func:`run_sweep` did.
+
+    Attributes:
+        out: the sweep directory.
+        total: episodes in the grid.
+        ran: episodes run by this call (the others were already done).
+        errors: episodes whose simulation raised an error (counted as failures).
+        elapsed_s: wall time of this call [s].
+        summary: the content of ``summary.json``.
+        files: the output files written (name -> path).
+        engine: the engine that ran them, described.
+    """
+
+    out: Path
+    total: int
+    ran: int
+    errors: int
+    elapsed_s: float
+    summary: dict[str, Any]
+    files: dict[str, Path]
+    engine: str = ""
+
+
+# ---- results table ------------------------------------------------------------------------
+def _cell(value: Any) -> str:
+    value = decode_number(value)
+    if value is None:
+        return ""
+    return format_value(value)
+
+
+def results_table(
+    spec: SweepSpec, episodes: Sequence[Episode], records: Mapping[str, Mapping[str, Any]]
+) -> tuple[list[str], Iterator[list[str]]]:
+    """Header and rows of ``results.csv`` in grid order.
+
+    Columns: ``episode`` (the id), ``index`` (grid order), one per axis, ``success``,
+    ``error``, the metrics in :data:`freegait.metrics.METRIC_KEYS` order, any other metric
+    keys (sorted), and last ``wall_time_s`` (the only column that differs between runs). A
+    metric named like an axis is written as ``metrics.<name>``.
+    """
+    extra: set[str] = set()
+    for r in records.values():
+        extra.update((r.get("metrics") or {}).keys())
+    metric_cols = [k for k in METRIC_KEYS if k != "wall_time_s"]
+    metric_cols += sorted(extra - set(METRIC_KEYS))
+    axis_names = {a.name for a in spec.axes}
+    # A metric named like an axis (the metric "commands" and the axis "commands") is
+    # written as "metrics.<name>".
+    shown = [f"metrics.{k}" if k in axis_names else k for k in metric_cols]
+    header = ["episode", "index", *(a.name for a in spec.axes), "success", "error",
+              *shown, "wall_time_s"]
+
+    def rows() -> Iterator[list[str]]:
+        for e in episodes:
+            r = records[e.id]
+            m = r.get("metrics") or {}
+            decoded = {k: decode_number(v) for k, v in m.items()} if r.get("metrics") else None
+            labels = e.labels(spec.axes)
+            yield [
+                e.id, str(e.index), *(labels[a.name] for a in spec.axes),
+                "true" if spec.success(decoded) else "false",
+                r.get("error") or "",
+                *(_cell(m.get(k)) for k in metric_cols),
+                _cell(r.get("wall_time_s")),
+            ]
+
+    return header, rows()
+
+
+# ---- running ------------------------------------------------------------------------------
+def _bar(total: int, initial: int, desc: str, enabled: bool, unit: str) -> Any:
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=initial, desc=desc, unit=unit, file=sys.stderr,
+                disable=not enabled, dynamic_ncols=True, leave=False)
+
+
+def _done_ids(spec: SweepSpec, out: Path) -> set[str]:
+    """Ids already finished in ``out`` (read-only peek, before the directory is locked)."""
+    try:
+        import json
+
+        meta = json.loads((out / META_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return set()
+    if meta.get("sweep_hash") != spec.sweep_hash:
+        return set()
+    return set(read_jsonl(out / EPISODES_FILE))
+
+
+def _check(
+    spec: SweepSpec, episodes: list[Episode], workers: int, progress: bool
+) -> dict[str, Any]:
+    """Every episode's scenario, validated (the first bad grid point raises)."""
+    if not episodes:
+        return {}
+    bar = _bar(len(episodes), 0, "checking", progress and len(episodes) > 200,
+               "episode")
+    try:
+        if workers > 1 and len(episodes) > CHECK_IN_PROCESS:
+            with process_pool(workers) as pool:
+                scenarios = build_scenarios(spec, episodes, mapper=pool.map, on_done=bar.update)
+        else:
+            scenarios = build_scenarios(spec, episodes, on_done=bar.update)
+    finally:
+        bar.close()
+    return {e.id: s for e, s in zip(episodes, scenarios, strict=True)}
+
+
+def run_sweep(
+    spec: SweepSpec,
+    out: str | Path,
+    *,
+    engine: str = "local",
+    workers: int | None = None,
+    address: str | None = None,
+    force: bool = False,
+    progress: bool = True,
+) -> SweepOutcome:
+    """Run the episodes of ``spec`` not yet in ``out``, then write results and summaries.
+
+    Every grid point's scenario is built and validated before anything runs or anything is
+    written. Finished episodes are appended to ``out/episodes.jsonl`` as they end; the
+    outputs are written from it once all are done. Running again resumes.
+
+    Raises:
+        SweepError / ConfigError: a bad sweep, a bad grid point, an option or a directory
+            that belongs to another sweep (without ``force``).
+        SweepInterruptedError: on Ctrl-C (the finished episodes are kept).
+    """
+    start = time.perf_counter()
+    out = Path(out)
+    workers = default_workers() if workers is None else workers
+    runner = make_engine(engine, workers, address)
+    episodes = expand(spec)
+    peek = _done_ids(spec, out)
+    scenarios = _check(spec, [e for e in episodes if e.id not in peek], workers, progress)
+
+    with SweepStore(out) as store:
+        store.adopt(spec, force=force)
+        todo = [e for e in episodes if e.id not in store.records]
+        for e in todo:
+            if e.id not in scenarios:  # vanished from the store since the peek
+                scenarios[e.id] = build_scenario(spec, e)
+        by_id = {e.id: e for e in episodes}
+        bar = _bar(len(episodes), len(episodes) - len(todo), f"sweep {spec.name}", progress,
+                   "episode")
+
+        def on_record(record: dict[str, Any]) -> None:
+            e = by_id[record["id"]]
+            store.append({"id": e.id, "point": e.labels(spec.axes), **{
+                k: v for k, v in record.items() if k != "id"}})
+            bar.update(1)
+
+        try:
+            runner.run([(e.id, scenarios[e.id]) for e in todo], on_record)
+        except KeyboardInterrupt:
+            done = sum(1 for e in episodes if e.id in store.records)
+            raise SweepInterruptedError(done, len(episodes), out) from None
+        finally:
+            bar.close()
+        records = store.records
+        files = _write_outputs(spec, store, episodes, records)
+    summary = files.pop("__summary__")
+    errors = sum(1 for e in episodes if records[e.id].get("error"))
+    return SweepOutcome(out=out, total=len(episodes), ran=len(todo), errors=errors,
+                        elapsed_s=time.perf_counter() - start, summary=summary,
+                        files=files, engine=runner.describe())
+
+
+def _write_outputs(
+    spec: SweepSpec, store: SweepStore, episodes: list[Episode], records: Mapping[str, Any]
+) -> dict[str, Any]:
+    import json
+
+    from freegait.sweep.plots import plot_summary
+    from freegait.sweep.store import encode
+
+    header, rows = results_table(spec, episodes, records)
+    files: dict[str, Any] = {RESULTS_FILE: store.write_csv(RESULTS_FILE, header, rows)}
+    summary = summarize(spec, episodes, records)
+    text = json.dumps(encode(_finite_or_none(summary)), indent=2, allow_nan=False) + "\n"
+    files["summary.json"] = store.write_text("summary.json", text)
+    files["summary.md"] = store.write_text("summary.md", summary_markdown(summary))
+    for path in plot_summary(summary, store.dir):
+        files[path.name] = path
+    files["__summary__"] = summary
+    return files
+
+
+def _finite_or_none(value: Any) -> Any:
+    """NaN -> None (JSON has no NaN); infinities are encoded as strings afterwards."""
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    if isinstance(value, Mapping):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite_or_none(v) for v in value]
+    return value
+
+
+# ---- command line -------------------------------------------------------------------------
+def sweep_command(args: Any) -> int:
+    """``freegait sweep``: returns the exit code (bad input raises ConfigError: exit 2)."""
+    spec = load_sweep(Path(args.sweep))
+    quiet = bool(getattr(args, "quiet", False))
+    try:
+        outcome = run_sweep(
+            spec, args.out, engine=args.engine, workers=args.workers, address=args.address,
+            force=bool(getattr(args, "force", False)), progress=not quiet,
+        )
+    except SweepInterruptedError as exc:
+        print(f"freegait: {exc}", file=sys.stderr)
+        return 130
+    if not quiet:
+        s = outcome.summary
+        done_before = outcome.total - outcome.ran
+        print(
+            f"freegait: sweep {spec.name}: {outcome.total} episodes ({outcome.ran} run now"
+            + (f", {done_before} already done" if done_before else "")
+            + f") in {outcome.elapsed_s:.1f} s, {outcome.engine}"
+        )
+        rate = s["successes"] / s["episodes"] if s["episodes"] else 0.0
+        print(f"  success {s['successes']}/{s['episodes']} ({rate:.2f}; "
+              f"{spec.success.describe()}) over {len(s['cells'])} cells")
+        if outcome.errors:
+            print(f"  {outcome.errors} episodes failed with an error (see the error column)")
+        print(f"  outputs in {outcome.out}/: {', '.join(sorted(outcome.files))}")
+    return 1 if outcome.errors else 0
