@@ -230,7 +230,7 @@ def test_demo_falls_back_to_kinematic_with_a_notice(
 ) -> None:
     from freegait import scenario as scenarios
 
-    short = scenarios.demo_scenario_text().replace("duration = 30.0", "duration = 1.0", 1)
+    short = scenarios.demo_scenario_text().replace("duration = 22.0", "duration = 1.0", 1)
     assert short != scenarios.demo_scenario_text()
     monkeypatch.setattr(scenarios, "demo_scenario_text", lambda: short)
     monkeypatch.setattr(cli, "_mujoco_available", lambda: False)

@@ -12,7 +12,7 @@ mujoco = pytest.importorskip("mujoco")
 
 from freegait.errors import ConfigError  # noqa: E402
 from freegait.robot import builtin_robot  # noqa: E402
-from freegait.sim.mujoco_model import PhysicsParams, build_model  # noqa: E402
+from freegait.sim.mujoco_model import COLLISION_GROUP, PhysicsParams, build_model  # noqa: E402
 from freegait.terrain import make_terrain  # noqa: E402
 
 ROBOTS = ("hexapod", "octopod", "quadruped")
@@ -76,10 +76,14 @@ def _ray_heights(m, xs, ys):
     d.qpos[2] = 50.0  # robot out of the way, above the ray origins
     mujoco.mj_forward(m, d)
     gid = np.zeros(1, dtype=np.int32)
+    # Only the colliding terrain (its group), not the drawn copies of it.
+    groups = np.zeros(6, dtype=np.uint8)
+    groups[COLLISION_GROUP] = 1
     out = []
     for x, y in zip(xs, ys, strict=True):
         dist = mujoco.mj_ray(m, d, np.array([x, y, 5.0]), np.array([0.0, 0.0, -1.0]),
-                             None, 1, -1, gid)
+                             groups, 1, -1, gid)
+        assert gid[0] == m.geom("terrain").id
         out.append(5.0 - dist)
     return np.array(out)
 

@@ -68,6 +68,11 @@ def _parser() -> argparse.ArgumentParser:
 
     sub.add_parser("robots", help="list the built-in robots")
 
+    bench = sub.add_parser("bench", help="time the controller and the simulators")
+    bench.add_argument("--json", default=None, metavar="PATH",
+                       help="also write the figures as JSON")
+    bench.add_argument("--quick", action="store_true", help="short episodes (noisier figures)")
+
     check = sub.add_parser("check", help="validate a scenario file without running it")
     check.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
 
@@ -188,6 +193,15 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 _COMMANDS = {"run": _cmd_run, "demo": _cmd_demo, "robots": _cmd_robots, "check": _cmd_check}
 _COMMANDS["sweep"] = _cmd_sweep
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from freegait.bench import bench_command
+
+    return bench_command(args.json, args.quick)
+
+
+_COMMANDS["bench"] = _cmd_bench
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -9,8 +9,9 @@ each frame; :meth:`VideoRecorder.close` renders and encodes them (with its own p
 bar), so the simulation's wall time is not inflated by rendering. The terrain is drawn from
 two non-colliding copies (a fine patch that follows the robot and a coarse far field; see
 :class:`freegait.sim.mujoco_model.VisualTerrain`): drawing the 1 cm collision heightfield of
-a whole region is ~5x slower with a software OpenGL. Files are written under temporary names and renamed at :meth:`VideoRecorder.close`,
-so a crash never leaves a half-written ``video.mp4`` that looks complete.
+a whole region is ~5x slower with a software OpenGL. Files are written under temporary
+names and renamed at :meth:`VideoRecorder.close`, so a crash never leaves a
+half-written ``video.mp4`` that looks complete.
 
 Without a display, ``MUJOCO_GL`` defaults to ``egl`` (set before MuJoCo is imported).
 """
@@ -72,8 +73,7 @@ class VideoRecorder:
         video_name, poster_name: file names inside ``out_dir``.
         quality: ffmpeg quality 0-10 (imageio-ffmpeg's scale). Default 7.
         shadows: render shadows. Off by default: with Mesa's software renderer they cost
-            about 2.5x (640 x 480 over a 6 m x 6 m, 1 cm heightfield: ~0.17 s per frame
-            without, ~0.45 s with, on 2 cores).
+            about 2.5x.
         progress: progress bar on stderr while rendering at :meth:`close`: True always,
             False never, None when there are at least ``PROGRESS_FRAMES`` frames.
     """
@@ -278,6 +278,8 @@ class VideoRecorder:
                 data.qpos[:] = qpos
                 data.time = t
                 mujoco.mj_kinematics(model, data)
+                mujoco.mj_comPos(model, data)  # subtree centres: the tracking camera's target
+                mujoco.mj_camlight(model, data)  # light positions and directions
                 frame = self._render(data, direction, support)
                 self._write(frame)
                 if k == self._poster_index:

@@ -21,8 +21,22 @@ Robot
     capsule inertia from the mass, so each link's centre of mass is at its midpoint, as in
     :meth:`RobotModel.com_in_body`). The foot is a massless sphere of ``foot_radius`` centred
     on the FK point, so a foot standing on the ground has its FK point ``foot_radius`` above
-    the surface. A touch sensor ``<leg>_touch`` sums the normal force of contacts inside a
-    site sphere of ``1.5 * foot_radius`` around the foot.
+    the surface. A touch sensor ``<leg>_touch`` sums the normal force of the foot's
+    contacts in its zone (see "Foot sensing").
+
+Foot sensing
+    The touch zone is the *sole*: a flat cylinder under the foot sphere, upright in the body
+    frame at the reference pose, holding the points of the sphere within ``touch_cone``
+    (0.7 rad, 40°) of the body's -z axis. A MuJoCo touch sensor counts a contact whose
+    point (or normal ray) lies in its zone, so the sensor feels load from below but not a
+    side push: a foot lowered into a pit that rubs the pit's wall, or that rests on the
+    rim with a steeply tilted contact normal, feels nothing and keeps descending until the
+    controller refuses the foothold, just as the kinematic simulator refuses a foot over a
+    hole. With an omnidirectional zone (a sphere around the foot) the controller took the
+    wall of a 4 cm pit for ground and stood with feet 3 cm down inside holes. The zone
+    turns with the tibia; over a stroke the tibia pitches by about ±10°, so the effective
+    cone is 30-50°, still wider than the 3 cm rough ground's steepest slopes (99 % under
+    18°).
 
 Servos
     One position actuator per joint, ``ctrlrange`` = joint limits, with stiffness ``kp``
@@ -47,6 +61,13 @@ Terrain
     which a 1 cm foot sphere drops. Solid cells are *not* boxes: a box per solid cell would
     be ~ 10^4 geoms over a 6 m square, while the heightfield gives a near-vertical wall
     (0.3 m over 1 cm) at a fraction of the collision cost. Step risers become 1 cm ramps.
+
+Drawn terrain
+    The colliding heightfield is in geom group 3, which MuJoCo's default visual options
+    hide; two non-colliding copies are drawn instead (:class:`VisualTerrain`): a 1.6 m
+    patch at the collision resolution that the video recorder keeps under the robot, and a
+    5 cm far field with the patch carved out. Drawing the 1 cm field of a 7 m x 7 m region
+    costs ~0.5 s a frame with Mesa's software OpenGL; the two copies ~0.09 s at 640 x 360.
 
 Contacts and integration
     ``solref = (0.005, 1)`` (5 ms time constant, critically damped; MuJoCo's floor is two
@@ -89,6 +110,8 @@ VISUAL_FAR = "terrain_far"
 #: Side [m] of the fine patch drawn around the robot, and the far field's spacing [m].
 VISUAL_NEAR_SIZE = 1.6
 VISUAL_FAR_RESOLUTION = 0.05
+#: Side [m] of a checker square of the drawn ground.
+CHECKER = 0.1
 #: The far field is drawn this much [m] lower where the patch covers it.
 VISUAL_FAR_DROP = 0.02
 
@@ -266,10 +289,12 @@ class VisualTerrain:
         return round(self.near_size / self.resolution) + 1
 
     def near_corner(self, x: float, y: float) -> tuple[float, float]:
-        """Lower-left sample of the patch centred near (x, y), on the sample lattice."""
-        res, half = self.resolution, 0.5 * self.near_size
-        return ((round((x - half) / res - 0.5) + 0.5) * res,
-                (round((y - half) / res - 0.5) + 0.5) * res)
+        """Lower-left sample of the patch centred near (x, y): a whole number of checker
+        periods from the far field's corner, so both draw the same checker squares."""
+        half, period = 0.5 * self.near_size, 2 * CHECKER
+        fx0, fy0 = self.far_origin
+        return (fx0 + round((x - half - fx0) / period) * period,
+                fy0 + round((y - half - fy0) / period) * period)
 
     def near_data(self, terrain: object, x0: float, y0: float) -> np.ndarray:
         n = self.near_samples()
@@ -312,7 +337,12 @@ def _add_hfield_geom(spec: mujoco.MjSpec, name: str, x0: float, y0: float, res: 
     geom.type = mujoco.mjtGeom.mjGEOM_HFIELD
     geom.hfieldname = name
     geom.pos = [x0 + rx, y0 + ry, base]
-    geom.material = "ground_mat"
+    mat = spec.add_material()
+    mat.name = f"{name}_mat"
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "ground_tex"
+    mat.texrepeat = [2.0 * rx / (2 * CHECKER), 2.0 * ry / (2 * CHECKER)]
+    mat.reflectance = 0.05
+    geom.material = mat.name
     geom.contype = geom.conaffinity = 0
     geom.group = 0
 
