@@ -15,7 +15,7 @@ $(STAMP): $(BIN)/python pyproject.toml
 	touch $(STAMP)
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests benchmarks
+	$(BIN)/ruff check src tests
 
 test: $(STAMP) lint
 	MUJOCO_GL=egl $(BIN)/python -m pytest -n 2
@@ -24,7 +24,10 @@ demo: $(STAMP)
 	MUJOCO_GL=egl $(BIN)/freegait demo --out out/demo
 
 bench: $(STAMP)
-	MUJOCO_GL=egl $(BIN)/freegait bench
+	MUJOCO_GL=egl $(BIN)/freegait bench --json out/bench.json
+
+results: $(STAMP)
+	MUJOCO_GL=egl $(BIN)/freegait results --out docs/results.md
 
 clean:
 	rm -rf $(VENV) out .pytest_cache

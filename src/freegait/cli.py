@@ -73,6 +73,18 @@ def _parser() -> argparse.ArgumentParser:
                        help="also write the figures as JSON")
     bench.add_argument("--quick", action="store_true", help="short episodes (noisier figures)")
 
+    results = sub.add_parser("results", help="regenerate docs/results.md (long: sweeps)")
+    results.add_argument("--out", default="docs/results.md", metavar="PATH",
+                         help="the page to write (default: docs/results.md)")
+    results.add_argument("--work", default="out/results", metavar="DIR",
+                         help="where the sweeps keep their episodes (resumable)")
+    results.add_argument("--seeds", type=int, default=30, metavar="N",
+                         help="terrains per cell of the gait comparison (default 30)")
+    results.add_argument("--workers", type=int, default=None, metavar="N",
+                         help="parallel episodes (default: all cores)")
+    results.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo episodes")
+    results.add_argument("--quiet", action="store_true", help="no progress bars")
+
     check = sub.add_parser("check", help="validate a scenario file without running it")
     check.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
 
@@ -191,17 +203,32 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return sweep_command(args)
 
 
-_COMMANDS = {"run": _cmd_run, "demo": _cmd_demo, "robots": _cmd_robots, "check": _cmd_check}
-_COMMANDS["sweep"] = _cmd_sweep
-
-
 def _cmd_bench(args: argparse.Namespace) -> int:
+    import freegait.sweep.benchmark  # noqa: F401  (registers the sweep benchmark)
     from freegait.bench import bench_command
 
     return bench_command(args.json, args.quick)
 
 
-_COMMANDS["bench"] = _cmd_bench
+def _cmd_results(args: argparse.Namespace) -> int:
+    import freegait.sweep.benchmark  # noqa: F401  (registers the sweep benchmark)
+    from freegait.results import ResultsConfig, write_results
+
+    cfg = ResultsConfig(seeds=args.seeds, workers=args.workers, mujoco=not args.no_mujoco)
+    path = write_results(args.out, args.work, cfg, progress=not args.quiet)
+    print(f"freegait: results written to {path}")
+    return EXIT_OK
+
+
+_COMMANDS = {
+    "run": _cmd_run,
+    "demo": _cmd_demo,
+    "robots": _cmd_robots,
+    "check": _cmd_check,
+    "sweep": _cmd_sweep,
+    "bench": _cmd_bench,
+    "results": _cmd_results,
+}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
