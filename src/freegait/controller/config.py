@@ -42,6 +42,12 @@ class ControllerConfig:
             (candidates outside the workspace are dropped; the default spans a workspace).
         search_rings: rings of candidate footholds within ``search_radius``.
         hole_clearance: candidates closer than this [m] to a refused spot are tried last.
+        contact_loss_time: a supporting foot whose contact has been off this long [s] has
+            lost its foothold and steps again.
+        catch_time: when the feet sensing contact have not held the centre of mass for this
+            long [s], the swinging feet are lowered where they are to catch the robot.
+        tip_rate: a body tilting faster than this [rad/s] (IMU) beyond what the posture
+            balance commands is tipping over.
         deadlock_time: time [s] the progress is blocked with no step before the controller
             escapes by trajectory-free balance (paper section 5.2).
         escape_time: longest time [s] of one trajectory-free escape.
@@ -67,6 +73,9 @@ class ControllerConfig:
     search_radius: float = 0.12
     search_rings: int = 10
     hole_clearance: float = 0.03
+    contact_loss_time: float = 0.3
+    catch_time: float = 0.02
+    tip_rate: float = 0.3
     deadlock_time: float = 0.5
     escape_time: float = 1.5
 

@@ -106,6 +106,13 @@ class FreeGaitController:
         self._swings: dict[int, Swing] = {}
         self._eligible_since: list[float | None] = [None] * n
         self._time: float | None = None
+        self._lost_since: list[float | None] = [None] * n
+        self._bearing = np.ones(n, dtype=bool)
+        self._sensed = np.ones(n, dtype=bool)
+        self._tipping_since: float | None = None
+        self._attitude: Array | None = None
+        self._commanded_tilt = np.zeros(2)
+        self._catches = 0
         self._next_lift: Array | None = None
         self._steps = 0
         self._retries = 0
@@ -154,7 +161,9 @@ class FreeGaitController:
         gravity = self._gravity(obs.sensors.roll, obs.sensors.pitch)
 
         touched = self._touchdowns(obs)
+        self._bearing = self._bearing_feet(t, obs.contact)
         com = self._com(self._feet)
+        self._catch_if_tipping(t, dt, obs.sensors.roll, obs.sensors.pitch, gravity, com)
         self._lift_legs(t, gravity, com)
         transform, progressing, blocked = self._balance(dt, gravity, com)
 
@@ -226,6 +235,68 @@ class FreeGaitController:
             touched = True
         return touched
 
+    def _bearing_feet(self, t: float, contact: NDArray[np.bool_]) -> NDArray[np.bool_]:
+        """Supporting legs whose feet sense contact; re-step those that lost it for good.
+
+        On a real or physically simulated robot a supporting foot can slide off an edge or
+        into a hole. A supporting leg whose contact has been off for ``contact_loss_time``
+        has lost its foothold: it swings again to a new one (counted as a retry), when its
+        neighbours are supporting. Short dropouts of the sensor are ignored.
+        """
+        cfg = self.config
+        for leg in range(self.robot.n_legs):
+            if not self._stance[leg] or contact[leg]:
+                self._lost_since[leg] = None
+            elif self._lost_since[leg] is None:
+                self._lost_since[leg] = t
+        for leg in range(self.robot.n_legs):
+            since = self._lost_since[leg]
+            if since is None or t - since < cfg.contact_loss_time:
+                continue
+            if self._stance[self._neighbours[leg]].all() and self._stance.sum() > 3:
+                self._start_swing(leg)
+                self._retries += 1
+                self._lost_since[leg] = None
+        # A lift is judged on the feet that sense contact now, strictly.
+        self._sensed = self._stance & contact
+        return self._sensed if self._sensed.sum() >= 3 else self._stance.copy()
+
+    def _catch_if_tipping(
+        self, t: float, dt: float, roll: float, pitch: float, gravity: Array, com: Array
+    ) -> None:
+        """Put swinging feet straight down when the sensed support no longer holds the body.
+
+        A foot that landed on the rim of a hole can slide in once it is loaded. When the body
+        tilts faster than ``tip_rate`` beyond what the posture balance commanded, while the
+        feet that sense contact leave the centre of mass outside their polygon, for
+        ``catch_time``, every swinging foot still in the air is lowered where it is, to
+        catch the robot; it then steps on from there as usual.
+        """
+        attitude = np.array([roll, pitch])
+        previous, self._attitude = self._attitude, attitude
+        if not self._swings or previous is None or dt <= 0.0:
+            self._tipping_since = None
+            return
+        # Tilting that the posture balance did not command: the feet rotated by (droll,
+        # dpitch) in the body frame turn the body by about minus that.
+        unexpected = (attitude - previous) + self._commanded_tilt
+        tilting = float(np.max(np.abs(unexpected))) > self.config.tip_rate * dt
+        margin = static_margin(com, self._feet[self._sensed], gravity)
+        if margin >= 0.0 or not tilting:
+            self._tipping_since = None
+            return
+        if self._tipping_since is None:
+            self._tipping_since = t
+        if t - self._tipping_since < self.config.catch_time:
+            return
+        for swing in self._swings.values():
+            if swing.phase is not SwingPhase.LOWER or len(swing.candidates) != 1:
+                swing.candidates = np.array([[swing.foot[0], swing.foot[1], swing.liftoff[2]]])
+                swing.retrying = True
+                swing.set_phase(SwingPhase.LOWER)
+        self._catches += 1
+        self._tipping_since = None
+
     def _lags(self) -> Array:
         if self._command is not None and self._command.is_stop:
             return np.hypot(*(self._feet[:, :2] - self._refs[:, :2]).T)
@@ -267,7 +338,7 @@ class FreeGaitController:
             return []
 
         def margin(support: NDArray[np.bool_]) -> float:
-            return static_margin(com, self._feet[support], gravity)
+            return static_margin(com, self._feet[support & self._bearing], gravity)
 
         lifted = choose_lifts(
             ready, lags, self._stance, margin, cfg.stability_margin, self._neighbours
@@ -397,16 +468,20 @@ class FreeGaitController:
         if dt <= 0.0 or stance.sum() < 3:
             return np.eye(4), False, False
         gain = min(1.0, dt / cfg.balance_time_constant)
-        support = feet[stance]
+        # Posture and margins from the feet that really bear: a stance foot whose touch
+        # sensor is off says nothing about the ground.
+        bearing = self._bearing
+        support = feet[bearing]
 
         # Posture: references under each supporting foot at the body height, so that only
         # the vertical misfit tilts or lifts the body (see docs/controller.md).
         level_refs = support.copy()
-        level_refs[:, 2] = self._refs[stance, 2]
+        level_refs[:, 2] = self._refs[bearing, 2]
         g = free_gradient(support, level_refs)[2:5]
         h = free_curvature(support)[2:5]
         limits = np.array([cfg.height_rate, cfg.attitude_rate, cfg.attitude_rate]) * dt
         dz, droll, dpitch = rate_limited_step(g, h, limits, gain)
+        self._commanded_tilt = np.array([droll, dpitch])
         posture_rot = rot_y(dpitch) @ rot_x(droll)
 
         planar_rot, planar_shift = np.eye(3), np.zeros(3)
@@ -489,7 +564,7 @@ class FreeGaitController:
         excess = self._ws.excess(moved)[stance]
         if np.any((excess > 0.0) & (excess > before_excess + 1e-12)):
             return False
-        margin = static_margin(com, moved[stance], transform[:3, :3] @ gravity)
+        margin = static_margin(com, moved[self._bearing], transform[:3, :3] @ gravity)
         return margin >= self.config.min_margin or margin >= before_margin - 1e-12
 
     def _path_return(self, dt: float) -> Array:
