@@ -84,7 +84,8 @@ def _data(uri: str, mime: str) -> bytes:
 
 
 def _check_common(out: Path, page: _Page, text: str) -> None:
-    assert "http" not in text.lower()  # nothing loaded from the network, no links out
+    # Nothing loaded from the network, no links out ("://" cannot occur in base64 data).
+    assert "://" not in text
     assert not [u for u in page.urls if u.startswith("//")]
     names = {img["data-file"]: img for img in page.imgs}
     assert set(names) == {"gait.png", "trajectory.png", "margin.png"}
