@@ -48,6 +48,7 @@ class ControllerStats:
         escaping: an escape is in progress.
         stroke: current stroke [m] of progress (the paper's gamma in progress units).
         phases: per leg ``"support"`` or the swing phase (``"lift"``, ``"transfer"``, ``"lower"``).
+        catches: times the catch reflex lowered the swinging feet.
     """
 
     steps: int
@@ -56,6 +57,7 @@ class ControllerStats:
     escaping: bool
     stroke: float
     phases: tuple[str, ...]
+    catches: int = 0
 
 
 class FreeGaitController:
@@ -137,6 +139,7 @@ class FreeGaitController:
             escaping=self._escape_until is not None,
             stroke=self._stroke if self._command is not None else 0.0,
             phases=phases,
+            catches=self._catches,
         )
 
     @property
@@ -257,7 +260,7 @@ class FreeGaitController:
                 self._start_swing(leg)
                 self._retries += 1
                 self._lost_since[leg] = None
-        # A lift is judged on the feet that sense contact now, strictly.
+        # The feet that sense contact now, strictly (the catch reflex uses them).
         self._sensed = self._stance & contact
         return self._sensed if self._sensed.sum() >= 3 else self._stance.copy()
 

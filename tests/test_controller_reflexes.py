@@ -1,0 +1,85 @@
+"""The controller's reactions to feet that lose their footing, on synthetic sensor streams."""
+
+import numpy as np
+
+from freegait.command import DrivingCommand
+from freegait.controller import ControllerConfig, FreeGaitController, Observation, Sensors
+from freegait.robot import hexapod
+
+ROBOT = hexapod()
+
+
+def sensors(t, feet, contact, roll=0.0, pitch=0.0):
+    return Sensors(time=t, feet_in_body=feet, contact=np.asarray(contact, bool), roll=roll,
+                   pitch=pitch)
+
+
+def test_a_foothold_lost_for_good_is_stepped_again():
+    ctl = FreeGaitController(ROBOT, ControllerConfig(contact_loss_time=0.3))
+    feet = ROBOT.references_in_body.copy()
+    ctl.reset(sensors(0.0, feet, [True] * 6))
+    stop = DrivingCommand.stop()  # no step of its own: only the lost foothold moves a leg
+    contact = np.ones(6, bool)
+    contact[2] = False  # L3's touch sensor goes quiet
+    phases = []
+    for k in range(1, 40):
+        action = ctl.step(Observation(sensors(0.01 * k, feet, contact), stop))
+        feet = action.feet_in_body
+        phases.append(ctl.stats.phases[2])
+    # Not before 0.3 s (a short dropout is ignored), then L3 swings and it is counted.
+    assert all(p == "support" for p in phases[:28])
+    assert phases[-1] != "support"
+    assert ctl.stats.retries == 1
+    assert all(p == "support" for i, p in enumerate(ctl.stats.phases) if i != 2)
+
+
+def test_short_contact_dropouts_are_ignored():
+    ctl = FreeGaitController(ROBOT)
+    feet = ROBOT.references_in_body.copy()
+    ctl.reset(sensors(0.0, feet, [True] * 6))
+    stop = DrivingCommand.stop()
+    for k in range(1, 100):
+        contact = np.ones(6, bool)
+        contact[k % 6] = k % 7 != 0  # a foot drops out for one tick now and then
+        ctl.step(Observation(sensors(0.01 * k, feet, contact), stop))
+    assert ctl.stats.retries == 0
+    assert set(ctl.stats.phases) == {"support"}
+
+
+def test_catch_reflex_lowers_swinging_feet_when_the_body_tips():
+    ctl = FreeGaitController(ROBOT)
+    feet = ROBOT.references_in_body.copy()
+    ctl.reset(sensors(0.0, feet, [True] * 6))
+    go = DrivingCommand()
+    t = 0.0
+    # Walk until a tripod is in the air, well into its swing.
+    for _ in range(200):
+        t += 0.01
+        action = ctl.step(Observation(sensors(t, feet, action_contact(ctl)), go))
+        feet = action.feet_in_body
+        if sum(p == "transfer" for p in ctl.stats.phases) == 3:
+            break
+    swinging = [i for i, p in enumerate(ctl.stats.phases) if p != "support"]
+    assert len(swinging) == 3
+    # Now two of the three supporting feet lose contact and the body pitches quickly.
+    contact = np.ones(6, bool)
+    contact[swinging] = False
+    supporting = [i for i in range(6) if i not in swinging]
+    contact[supporting[:2]] = False
+    pitch = 0.0
+    for _ in range(4):
+        t += 0.01
+        pitch += 0.02  # 2 rad/s, far beyond what the posture balance commands
+        feet = ctl.step(Observation(sensors(t, feet, contact, pitch=pitch), go)).feet_in_body
+    assert ctl.stats.catches >= 1
+    assert all(ctl.stats.phases[i] == "lower" for i in swinging)
+    # The caught feet go straight down where they are: their targets stay put horizontally.
+    before = feet[swinging, :2].copy()
+    t += 0.01
+    action = ctl.step(Observation(sensors(t, feet, contact, pitch=pitch), go))
+    np.testing.assert_allclose(action.feet_in_body[swinging, :2], before, atol=1e-3)
+
+
+def action_contact(ctl):
+    """Contact as a simulator would report it: the supporting feet touch the ground."""
+    return np.array([p == "support" for p in ctl.stats.phases])
