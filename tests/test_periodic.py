@@ -76,3 +76,17 @@ def test_free_gait_at_least_nine_tenths_of_periodic_tripod_on_flat_ground():
     free = run('gait = "free"', duration=10.0).metrics
     tripod = run('gait = "tripod"', duration=10.0).metrics
     assert free["mean_speed_mps"] >= 0.9 * tripod["mean_speed_mps"]
+
+
+def test_free_gait_gets_through_forbidden_cells_where_the_periodic_tripod_tips():
+    """The paper's claim in miniature (docs/results.md has the 30-terrain study)."""
+
+    def successes(gait: str) -> int:
+        ok = 0
+        for seed in range(4):
+            terrain = f'[terrain]\nkind = "forbidden_cells"\ndensity = 0.3\nseed = {seed}'
+            m = run(f'gait = "{gait}"', duration=10.0, extra=terrain).metrics
+            ok += m["falls"] == 0 and not m["stalled"] and m["distance_m"] >= 0.5
+        return ok
+
+    assert successes("free") > successes("tripod")
