@@ -320,8 +320,14 @@ def format_results(doc: dict[str, Any]) -> str:
                          f"({j['ticks_per_s']:.0f} ticks/s); controller "
                          f"{100 * j['controller_share']:.0f} %, physics "
                          f"{100 * j['physics_share']:.0f} % of the wall time")
+    if "sweep" in b:
+        w = b["sweep"]
+        lines.append(f"sweep: {w['episodes_per_s_1_worker']:.2f} episodes/s with 1 worker, "
+                     f"{w['episodes_per_s_all_workers']:.2f} with {w['workers']} "
+                     f"(x{w['speedup']:.2f}); {w['episodes']} episodes of "
+                     f"{w['episode_duration_s']:g} s")
     for name, value in b.items():
-        if name not in ("controller", "kinematic", "mujoco"):
+        if name not in ("controller", "kinematic", "mujoco", "sweep"):
             lines.append(f"{name}: {json.dumps(value)}")
     return "\n".join(lines)
 

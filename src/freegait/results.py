@@ -270,7 +270,10 @@ def gait_section(summary: Mapping[str, Any], cfg: ResultsConfig) -> list[str]:
         "episodes, straight ahead or a sudden 0.5 m-radius left turn at 3 s. Success: no fall, "
         "not stalled, and at least 0.5 m travelled. Success rates with Wilson 95 % intervals; "
         "medians with bootstrap 95 % intervals. The periodic gaits share the free gait's AEPs, "
-        "foothold search, swing and balance; only the gait pattern differs (docs/controller.md).",
+        "foothold search, swing and balance; only the gait pattern differs (docs/controller.md). "
+        "A fixed pattern lifts the next legs on schedule even while a foot is still searching "
+        "for ground, or after a sudden command change has lengthened the swings, and then the "
+        "robot tips; the wave gait, one leg at a time, tips least but is slow.",
         "",
     ]
     for command in ("straight", "turn"):
@@ -294,6 +297,7 @@ def gait_section(summary: Mapping[str, Any], cfg: ResultsConfig) -> list[str]:
                 ]
             )
         lines += [*_table(["density", *GAITS], rows), ""]
+        lines += [*_claim(summary, command), ""]
         lines += [f"### Median speed [m/s] and stability margins [mm], {command}", ""]
         rows = []
         for d in DENSITIES:
@@ -326,6 +330,32 @@ def gait_section(summary: Mapping[str, Any], cfg: ResultsConfig) -> list[str]:
     return lines
 
 
+def _claim(summary: Mapping[str, Any], command: str) -> list[str]:
+    """The paper's claim checked on the table: free beats every periodic gait from 0.2 up."""
+    worse = []
+    for d in DENSITIES:
+        if d < 0.2:
+            continue
+        free = _cell(
+            summary, **{"controller.gait": "free", "terrain.density": _num(d), "commands": command}
+        )["success_rate"]
+        for g in GAITS[1:]:
+            other = _cell(
+                summary, **{"controller.gait": g, "terrain.density": _num(d), "commands": command}
+            )["success_rate"]
+            if not free > other:
+                worse.append(f"{g} at {d:g}")
+    if worse:
+        return [
+            f"At densities 0.2 and above the free gait's success rate is **not** higher "
+            f"than: {', '.join(worse)}."
+        ]
+    return [
+        "At every density from 0.2 up, the free gait's success rate is higher than each "
+        "periodic gait's."
+    ]
+
+
 def _num(value: float) -> str:
     from freegait.sweep.spec import format_value
 
@@ -334,6 +364,7 @@ def _num(value: float) -> str:
 
 def balance_section(summary: Mapping[str, Any]) -> list[str]:
     rows = []
+    tracking: dict[str, list[float]] = {"trajectory": [], "free": []}
     for terrain in ("flat", "rough 3 cm", "cells 0.2"):
         for command in ("straight", "arc r=0.5", "crab 90 deg"):
             row = [terrain, command]
@@ -343,7 +374,15 @@ def balance_section(summary: Mapping[str, Any]) -> list[str]:
                     **{"controller.balance": balance, "terrain": terrain, "commands": command},
                 )
                 row += [_median(c, "tracking_error_max_m", 1000, 1), _rate(c)]
+                tracking[balance].append(c["metrics"]["tracking_error_max_m"]["median"])
             rows.append(row)
+    kept = sum(1 for a, b in zip(tracking["trajectory"], tracking["free"], strict=True) if a <= b)
+    verdict = (
+        f"Trajectory balance tracks at least as closely as trajectory-free balance in {kept} "
+        f"of {len(rows)} rows; its largest median tracking error is "
+        f"{1000 * max(tracking['trajectory']):.1f} mm, trajectory-free balance's "
+        f"{1000 * max(tracking['free']):.1f} mm."
+    )
     return [
         "## Trajectory balance (eq. 7) against trajectory-free balance (eq. 5)",
         "",
@@ -364,11 +403,19 @@ def balance_section(summary: Mapping[str, Any]) -> list[str]:
             rows,
         ),
         "",
+        verdict,
+        "",
     ]
 
 
 def delay_section(summary: Mapping[str, Any]) -> list[str]:
     rows = []
+    series: dict[str, list[float]] = {
+        "duty_factor": [],
+        "mean_speed_mps": [],
+        "min_stability_margin_m": [],
+        "longitudinal_margin_min_m": [],
+    }
     for d in DELAYS:
         c = _cell(summary, **{"controller.duty_delay": _num(d)})
         rows.append(
@@ -381,6 +428,23 @@ def delay_section(summary: Mapping[str, Any]) -> list[str]:
                 _median(c, "energy_margin_min_m", 1000, 1),
             ]
         )
+        for key in series:
+            series[key].append(c["metrics"][key]["median"])
+
+    def trend(values: list[float]) -> str:
+        steps = np.diff(values)
+        if np.all(steps > 0):
+            return "rises with every step of delay"
+        if np.all(steps < 0):
+            return "falls with every step of delay"
+        return f"goes from {values[0]:.3g} to {values[-1]:.3g}, not monotonically"
+
+    verdict = (
+        f"The duty factor {trend(series['duty_factor'])}, the speed "
+        f"{trend(series['mean_speed_mps'])}, the least static margin "
+        f"{trend(series['min_stability_margin_m'])} and the least longitudinal margin "
+        f"{trend(series['longitudinal_margin_min_m'])}."
+    )
     return [
         "## The delay: duty factor, speed and margins",
         "",
@@ -398,6 +462,8 @@ def delay_section(summary: Mapping[str, Any]) -> list[str]:
             ],
             rows,
         ),
+        "",
+        verdict,
         "",
     ]
 
@@ -477,7 +543,11 @@ def mujoco_section() -> list[str]:
                 ),
                 _fmt(1000 * mj["tracking_error_max_m"], 1),
                 str(mj["falls"]),
-                _fmt(1000 * mj["min_stability_margin_m"], 1),
+                _fmt(1000 * mj["mean_stability_margin_m"], 1)
+                if mj["mean_stability_margin_m"] is not None
+                else "-",
+                str(mj["no_support_ticks"]),
+                str(mj["foothold_retries"]),
             ]
         )
     return [
@@ -494,10 +564,16 @@ def mujoco_section() -> list[str]:
                 "ratio",
                 "tracking max [mm]",
                 "falls",
-                "static margin min [mm]",
+                "mean static margin [mm]",
+                "no-support ticks",
+                "retries",
             ],
             rows,
         ),
+        "",
+        "No-support ticks are control ticks at which no touch sensor read over its threshold",
+        "(feet bouncing at touch-down); the static margin is `-inf` there, so the table gives",
+        "the mean over ticks with support instead of the minimum.",
         "",
     ]
 
