@@ -431,19 +431,21 @@ def delay_section(summary: Mapping[str, Any]) -> list[str]:
         for key in series:
             series[key].append(c["metrics"][key]["median"])
 
-    def trend(values: list[float]) -> str:
+    def trend(values: list[float], scale: float, unit: str) -> str:
         steps = np.diff(values)
+        span = f"{scale * values[0]:.3g} to {scale * values[-1]:.3g}{unit}"
         if np.all(steps > 0):
-            return "rises with every step of delay"
+            return f"rises at every step ({span})"
         if np.all(steps < 0):
-            return "falls with every step of delay"
-        return f"goes from {values[0]:.3g} to {values[-1]:.3g}, not monotonically"
+            return f"falls at every step ({span})"
+        overall = "rises" if values[-1] > values[0] else "falls"
+        return f"{overall} overall ({span}), though not at every step"
 
     verdict = (
-        f"The duty factor {trend(series['duty_factor'])}, the speed "
-        f"{trend(series['mean_speed_mps'])}, the least static margin "
-        f"{trend(series['min_stability_margin_m'])} and the least longitudinal margin "
-        f"{trend(series['longitudinal_margin_min_m'])}."
+        f"With more delay the duty factor {trend(series['duty_factor'], 1, '')}; the speed "
+        f"{trend(series['mean_speed_mps'], 1, ' m/s')}; the least static margin "
+        f"{trend(series['min_stability_margin_m'], 1000, ' mm')}; and the least "
+        f"longitudinal margin {trend(series['longitudinal_margin_min_m'], 1000, ' mm')}."
     )
     return [
         "## The delay: duty factor, speed and margins",
