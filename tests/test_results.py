@@ -70,3 +70,6 @@ def test_the_study_sweeps_are_valid_sweep_files():
     assert len(expand(sizes["stances"])) == 100
     with pytest.raises(ConfigError):
         ResultsConfig(seeds=0)
+    with pytest.raises(ConfigError) as err:
+        ResultsConfig(workers=0)
+    assert err.value.field == "--workers"

@@ -48,6 +48,10 @@ class ResultsConfig:
             raise ConfigError(
                 "duration", f"must be a finite number of seconds, got {self.duration!r}"
             )
+        if self.workers is not None and (
+            isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1
+        ):
+            raise ConfigError("--workers", f"must be an integer >= 1, got {self.workers!r}")
         if self.duration <= 0:
             raise ConfigError("duration", f"must be > 0 s, got {self.duration!r}")
 
