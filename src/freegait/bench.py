@@ -217,21 +217,25 @@ def bench_controller(cfg: BenchConfig) -> dict[str, Any]:
             "ticks": ep.ticks, **_spread_us(ep.phases["control"])}
 
 
-@register("kinematic")
-def bench_kinematic(cfg: BenchConfig) -> dict[str, Any]:
-    """Whole-loop ticks per second of the kinematic simulator, and its own cost per tick."""
-    ep = _episode("kinematic", cfg.kinematic_duration, cfg.seed)
-    own = ep.phases["observe"] + ep.phases["apply"] + ep.phases["step"] + ep.phases["truth"]
+def _loop_figures(ep: TickTimes) -> dict[str, Any]:
+    """The figures every simulator's loop reports: rates, real-time factor, controller share."""
     return {
         "ticks": ep.ticks,
         "sim_time_s": ep.sim_time,
         "wall_time_s": ep.wall,
         "ticks_per_s": ep.ticks / ep.wall,
         "real_time_factor": ep.sim_time / ep.wall,
-        "sim_cost_per_tick": _spread_us(own),
         "controller_share": float(ep.phases["control"].sum() / ep.wall),
         "falls": ep.falls,
     }
+
+
+@register("kinematic")
+def bench_kinematic(cfg: BenchConfig) -> dict[str, Any]:
+    """Whole-loop ticks per second of the kinematic simulator, and its own cost per tick."""
+    ep = _episode("kinematic", cfg.kinematic_duration, cfg.seed)
+    own = ep.phases["observe"] + ep.phases["apply"] + ep.phases["step"] + ep.phases["truth"]
+    return {**_loop_figures(ep), "sim_cost_per_tick": _spread_us(own)}
 
 
 @register("mujoco")
@@ -243,16 +247,10 @@ def bench_mujoco(cfg: BenchConfig) -> dict[str, Any]:
         return {"skipped": "mujoco is not installed"}
     ep = _episode("mujoco", cfg.mujoco_duration, cfg.seed)
     return {
-        "ticks": ep.ticks,
-        "sim_time_s": ep.sim_time,
-        "wall_time_s": ep.wall,
-        "real_time_factor": ep.sim_time / ep.wall,
-        "ticks_per_s": ep.ticks / ep.wall,
-        "controller_share": float(ep.phases["control"].sum() / ep.wall),
+        **_loop_figures(ep),
         "physics_share": float(ep.phases["step"].sum() / ep.wall),
         "step_cost_per_tick": _spread_us(ep.phases["step"]),
         "controller_cost_per_tick": _spread_us(ep.phases["control"]),
-        "falls": ep.falls,
     }
 
 
