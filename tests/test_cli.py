@@ -17,11 +17,6 @@ from freegait.metrics import METRIC_KEYS
 from freegait.run import OUTPUT_FILES, run_episode, write_outputs
 from freegait.scenario import load_scenario
 
-pytestmark = pytest.mark.skipif(
-    not (Path(__file__).resolve().parents[1] / "src/freegait/controller/controller.py").exists(),
-    reason="needs the controller",
-)
-
 SHORT = """
 duration = 2.0
 seed = 3

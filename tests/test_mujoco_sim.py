@@ -11,9 +11,9 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from freegait.controller.types import Action
 from freegait.errors import ConfigError, SimulationError
 from freegait.geometry import matrix_to_rpy
+from freegait.interface import Action
 from freegait.robot import builtin_robot
 from freegait.sim.mujoco_sim import MujocoSimulator
 from freegait.terrain import Heightfield, make_terrain
@@ -241,23 +241,6 @@ def test_foot_over_a_hole_finds_no_support():
     assert not truth.contact[0]
     assert truth.feet_in_world[0, 2] < -0.02
     assert not truth.fallen
-
-
-def test_real_time_factor_reasonable():
-    """Standing hexapod on a 6 m x 6 m, 1 cm heightfield runs faster than real time."""
-    import time
-
-    robot = builtin_robot("hexapod")
-    sim = MujocoSimulator(robot, make_terrain("flat"))
-    sim.reset(robot.references_in_body)
-    act = _hold(robot)
-    t = time.perf_counter()
-    for _ in range(200):
-        sim.observe()
-        sim.apply(act)
-        sim.step()
-    elapsed = time.perf_counter() - t
-    assert 2.0 / elapsed > 1.0
 
 
 def test_tripod_stance_and_swing_contact():

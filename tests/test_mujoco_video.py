@@ -11,8 +11,8 @@ import pytest
 pytest.importorskip("mujoco")
 imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
 
-from freegait.controller.types import Action  # noqa: E402
 from freegait.errors import ConfigError  # noqa: E402
+from freegait.interface import Action  # noqa: E402
 from freegait.robot import builtin_robot  # noqa: E402
 from freegait.sim.mujoco_sim import MujocoSimulator  # noqa: E402
 from freegait.terrain import make_terrain  # noqa: E402

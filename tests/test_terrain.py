@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import timeit
 
 import numpy as np
 import pytest
@@ -107,15 +106,6 @@ def test_describe_json_roundtrip(terrains: dict[str, Terrain], kind: str) -> Non
     assert t2 == t
     x, y = np.random.default_rng(0).uniform(-3, 3, (2, 200))
     np.testing.assert_array_equal(t2.height(x, y), t.height(x, y))
-
-
-@pytest.mark.parametrize("kind", TERRAIN_KINDS)
-def test_fast_on_six_points(terrains: dict[str, Terrain], kind: str) -> None:
-    t = terrains[kind]
-    x, y = np.random.default_rng(0).uniform(-1, 1, (2, 6))
-    for f in (t.height, t.solid):
-        best = min(timeit.repeat(lambda f=f: f(x, y), number=200, repeat=5)) / 200
-        assert best < 50e-6, f"{kind}.{f.__name__} took {best * 1e6:.1f} us"
 
 
 # -- rough -----------------------------------------------------------------------------

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from freegait.controller.types import Observation
+from freegait.interface import Observation
 
 #: Phases of a control tick, timed separately.
 PHASES = ("observe", "control", "apply", "step", "truth")

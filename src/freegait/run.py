@@ -21,9 +21,9 @@ from typing import Any
 
 import numpy as np
 
-from freegait.controller.types import Observation
 from freegait.errors import ConfigError
 from freegait.geometry import matrix_to_rpy
+from freegait.interface import Observation
 from freegait.log import EpisodeLog, LogRecorder
 from freegait.metrics import can_move, compute_metrics
 from freegait.scenario import Scenario

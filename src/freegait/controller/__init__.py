@@ -2,7 +2,7 @@
 
 from freegait.controller.config import BALANCE_MODES, ControllerConfig
 from freegait.controller.controller import ControllerStats, FreeGaitController
-from freegait.controller.types import Action, Observation, Sensors
+from freegait.interface import Action, Observation, Sensors
 
 __all__ = [
     "BALANCE_MODES",

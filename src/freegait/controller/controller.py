@@ -27,8 +27,8 @@ from freegait.controller.config import ControllerConfig
 from freegait.controller.gait import choose_lifts, neighbour_winners
 from freegait.controller.periodic import PeriodicGait
 from freegait.controller.swing import Swing, SwingLimits, SwingPhase, advance, search_pattern
-from freegait.controller.types import Action, Observation, Sensors
 from freegait.geometry import planar_exp, rot_x, rot_y, rot_z, transform_points
+from freegait.interface import Action, Observation, Sensors
 from freegait.robot.model import RobotModel
 from freegait.stability import static_margin
 

@@ -12,11 +12,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from freegait.controller.types import Action, Sensors
 from freegait.errors import ConfigError, SimulationError
 from freegait.geometry import homogeneous, invert_transform, matrix_to_rpy, transform_points
+from freegait.interface import Action, GroundTruth, Sensors
 from freegait.robot.model import RobotModel
-from freegait.sim.base import GroundTruth
 from freegait.stability import static_margin
 from freegait.terrain import Terrain
 

@@ -18,11 +18,10 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from freegait.controller.types import Action, Sensors
 from freegait.errors import ConfigError, SimulationError
 from freegait.geometry import matrix_to_rpy
+from freegait.interface import Action, GroundTruth, Sensors
 from freegait.robot.model import RobotModel
-from freegait.sim.base import GroundTruth
 from freegait.sim.mujoco_model import TERRAIN_GEOM, TORSO, PhysicsParams, build_model
 from freegait.stability import static_margin
 
@@ -36,7 +35,7 @@ def _positive(field: str, value: object) -> float:
 
 
 class MujocoSimulator:
-    """A :class:`~freegait.sim.base.Simulator` backed by MuJoCo.
+    """A :class:`~freegait.interface.Simulator` backed by MuJoCo.
 
     Args:
         robot: the robot model.
