@@ -69,11 +69,18 @@ def invert_transform(transform: ArrayLike) -> Array:
     return out
 
 
+def twist_components(twist: ArrayLike) -> tuple[float, float, float]:
+    """``(vx, vy, omega)`` of a planar twist as floats."""
+    vx, vy, omega = np.asarray(twist, dtype=float).reshape(3)
+    return float(vx), float(vy), float(omega)
+
+
 def transform_points(transform: ArrayLike, points: ArrayLike) -> Array:
     """Apply a 4x4 rigid transform to points of shape (..., 3)."""
     t = np.asarray(transform, dtype=float)
     p = np.asarray(points, dtype=float)
-    return p @ t[:3, :3].T + t[:3, 3]
+    out: Array = p @ t[:3, :3].T + t[:3, 3]
+    return out
 
 
 def _sinc(theta: ArrayLike) -> NDArray[np.float64]:
@@ -99,7 +106,7 @@ def planar_exp(twist: ArrayLike, s: float) -> tuple[float, Array]:
         moved frame's origin, so that a point ``p`` fixed in the moving frame goes to
         ``R(angle) p + translation``.
     """
-    vx, vy, omega = (float(c) for c in twist)
+    vx, vy, omega = twist_components(twist)
     theta = omega * s
     a, b = float(_sinc(theta)), float(_cosc(theta))
     # Integral of R(omega*t) v dt for t in [0, s].
@@ -124,7 +131,7 @@ def progress_behind(points_xy: ArrayLike, refs_xy: ArrayLike, twist: ArrayLike) 
     the paper's angle delta measured about the turning centre, in progress units. It is
     continuous through straight lines (``omega = 0``) and spot turns (``v = 0``).
     """
-    vx, vy, omega = (float(c) for c in twist)
+    vx, vy, omega = twist_components(twist)
     p = np.asarray(points_xy, dtype=float)
     r = np.asarray(refs_xy, dtype=float)
     # A = omega*(p - o) and B = omega*(r - o) with o = (e_z x v)/omega stay finite as omega -> 0.
@@ -136,5 +143,7 @@ def progress_behind(points_xy: ArrayLike, refs_xy: ArrayLike, twist: ArrayLike) 
         vx * (r[..., 0] - p[..., 0]) + vy * (r[..., 1] - p[..., 1])
     )
     if abs(omega) < 1e-12:
-        return c / dot
-    return np.arctan2(omega * c, dot) / omega
+        straight: Array = c / dot
+        return straight
+    behind: Array = np.arctan2(omega * c, dot) / omega
+    return behind

@@ -21,9 +21,9 @@ from typing import Any
 
 import numpy as np
 
+from freegait.episode import EpisodeStepper, Tick
 from freegait.errors import ConfigError
 from freegait.geometry import matrix_to_rpy
-from freegait.interface import Observation
 from freegait.log import EpisodeLog, LogRecorder
 from freegait.metrics import can_move, compute_metrics
 from freegait.scenario import Scenario
@@ -121,6 +121,7 @@ def run_episode(
     out_dir: str | Path | None = None,
     video: bool = False,
     on_tick: Callable[[int, Any], None] | None = None,
+    interruptible: bool = False,
 ) -> EpisodeResult:
     """Simulate one episode of ``scenario``.
 
@@ -131,68 +132,51 @@ def run_episode(
         out_dir: when given, :func:`write_outputs` writes everything there at the end.
         video: record ``video.mp4`` and ``poster.png`` into ``out_dir`` (MuJoCo only).
         on_tick: optional callback ``(tick, ground_truth)`` after every step.
+        interruptible: on Ctrl-C (KeyboardInterrupt) after at least one tick, stop and
+            return what was simulated, with ``metrics["interrupted"] = True``.
     """
-    from freegait.controller import FreeGaitController
-
     if video and out_dir is None:
         raise ConfigError("video", "needs an output directory")
     if video and scenario.sim != "mujoco":
         raise ConfigError("video", 'needs sim = "mujoco" (the kinematic simulator has no renderer)')
-    robot = scenario.build_robot()
-    terrain = scenario.build_terrain()
-    schedule = scenario.schedule
-    sim = make_simulator(scenario, robot, terrain)
-    controller = FreeGaitController(robot, scenario.controller)
-    sim.reset(scenario.initial_feet(robot))
-    controller.reset(sim.observe())
-    truth0 = sim.truth()
+    episode = EpisodeStepper(scenario)
+    robot, terrain, controller = episode.robot, episode.terrain, episode.controller
+    truth0 = episode.initial_truth
     length = robot.characteristic_length
     speed = scenario.controller.speed
     recorder = LogRecorder()
     n_ticks = scenario.n_ticks
-    label = f"{scenario.sim} sim"
-    bar = _Progress(progress, n_ticks, label)
+    bar = _Progress(progress, n_ticks, f"{scenario.sim} sim")
     camera = None
     if video:
         from freegait.video import VideoRecorder
 
-        camera = VideoRecorder(sim, out_dir, progress=progress)  # type: ignore[arg-type]
+        camera = VideoRecorder(episode.sim, out_dir, progress=progress)  # type: ignore[arg-type]
     wall_start = time.perf_counter()
     stroke = 0.0
+    interrupted = False
+    recorded = 0
     try:
-        for tick in range(n_ticks):
-            sensors = sim.observe()
-            index = schedule.index_at(sensors.time)
-            command = schedule.commands[index]
-            action = controller.step(Observation(sensors, command))
-            sim.apply(action)
-            sim.step()
-            truth = sim.truth()
+        for tick_index in range(n_ticks):
+            tick = episode.step()
             stats = controller.stats
             stroke = float(stats.stroke) if stats.stroke else stroke
-            recorder.record(
-                time=truth.time,
-                body_xyz=truth.body_to_world[:3, 3].copy(),
-                body_rpy=matrix_to_rpy(truth.body_to_world[:3, :3]),
-                com_xyz=truth.com_in_world,
-                feet_in_world=truth.feet_in_world,
-                contact=truth.contact,
-                stance=action.stance,
-                margin=truth.stability_margin,
-                fallen=truth.fallen,
-                violation=truth.workspace_violation,
-                command_index=index,
-                steps=stats.steps,
-                retries=stats.retries,
-                escapes=stats.escapes,
-                escaping=stats.escaping,
-            )
+            _record(recorder, tick, stats)
+            recorded += 1
             if camera is not None:
+                command = tick.command
                 moving = can_move(command, length, speed) and command.radius != 0.0
-                camera.capture(command.crab if moving else None, action.stance)
+                camera.capture(command.crab if moving else None, tick.action.stance)
             if on_tick is not None:
-                on_tick(tick, truth)
-            bar.update(tick + 1)
+                on_tick(tick_index, tick.truth)
+            bar.update(tick_index + 1)
+    except KeyboardInterrupt:
+        if camera is not None:
+            camera.abort()
+            camera = None
+        if not interruptible or recorded == 0:
+            raise
+        interrupted = True
     except BaseException:
         if camera is not None:
             camera.abort()
@@ -205,12 +189,35 @@ def run_episode(
 
     meta = _meta(scenario, robot, terrain, controller, truth0, stroke, wall_time)
     log = recorder.build(meta)
-    metrics = compute_metrics(log, schedule, terrain)
+    metrics = compute_metrics(log, scenario.schedule, terrain)
+    if interrupted:
+        metrics["interrupted"] = True
     result = EpisodeResult(log=log, metrics=metrics, scenario=scenario, terrain=terrain)
     if out_dir is not None:
         files = write_outputs(result, out_dir)
         result = EpisodeResult(log, metrics, scenario, terrain, files)
     return result
+
+
+def _record(recorder: LogRecorder, tick: Tick, stats: Any) -> None:
+    truth = tick.truth
+    recorder.record(
+        time=truth.time,
+        body_xyz=truth.body_to_world[:3, 3].copy(),
+        body_rpy=matrix_to_rpy(truth.body_to_world[:3, :3]),
+        com_xyz=truth.com_in_world,
+        feet_in_world=truth.feet_in_world,
+        contact=truth.contact,
+        stance=tick.action.stance,
+        margin=truth.stability_margin,
+        fallen=truth.fallen,
+        violation=truth.workspace_violation,
+        command_index=tick.command_index,
+        steps=stats.steps,
+        retries=stats.retries,
+        escapes=stats.escapes,
+        escaping=stats.escaping,
+    )
 
 
 def _meta(

@@ -96,7 +96,7 @@ def static_margin(com: ArrayLike, feet: ArrayLike, gravity: ArrayLike = (0.0, 0.
         feet: (k, 3) supporting feet, in the same frame.
         gravity: gravity direction in that frame (need not be unit).
     """
-    gx, gy, gz = (float(c) for c in gravity)
+    gx, gy, gz = (float(c) for c in np.asarray(gravity, dtype=float).reshape(3))
     norm = (gx * gx + gy * gy + gz * gz) ** 0.5
     gx, gy, gz = gx / norm, gy / norm, gz / norm
     # Orthonormal basis (e1, e2) of the plane normal to gravity: e1 = g x ex (or g x ey).

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from freegait.geometry import move_points_planar, progress_behind
+from freegait.geometry import move_points_planar, progress_behind, twist_components
 
 Array = NDArray[np.float64]
 
@@ -20,7 +20,7 @@ def max_stroke(refs_xy: ArrayLike, radius: ArrayLike, twist: ArrayLike) -> float
     """
     r = np.asarray(refs_xy, dtype=float)
     rad = np.asarray(radius, dtype=float)
-    vx, vy, omega = (float(c) for c in twist)
+    vx, vy, omega = twist_components(twist)
     speed = np.hypot(vx - omega * r[:, 1], vy + omega * r[:, 0])
     with np.errstate(divide="ignore", invalid="ignore"):
         if abs(omega) < 1e-9:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from freegait.geometry import rot_x, rot_y, rot_z
+from freegait.geometry import rot_x, rot_y, rot_z, twist_components
 
 Array = NDArray[np.float64]
 
@@ -56,7 +56,7 @@ def progress_gradient(feet: ArrayLike, refs: ArrayLike, twist: ArrayLike) -> flo
     included: ``-(v_x dE/dx + v_y dE/dy + omega dE/dphi)``.
     """
     g = free_gradient(feet, refs)
-    vx, vy, omega = twist
+    vx, vy, omega = twist_components(twist)
     return float(-(vx * g[0] + vy * g[1] + omega * g[5]))
 
 
@@ -71,13 +71,13 @@ def free_curvature(feet: ArrayLike) -> Array:
 def progress_curvature(feet: ArrayLike, twist: ArrayLike) -> float:
     """Gauss-Newton curvature of E along progress ``u`` (always positive)."""
     p = np.asarray(feet, dtype=float)
-    vx, vy, omega = twist
+    vx, vy, omega = twist_components(twist)
     return float(2.0 * (((vx - omega * p[:, 1]) ** 2 + (vy + omega * p[:, 0]) ** 2).sum()) + 1e-12)
 
 
 def free_transform(omega6: ArrayLike) -> Array:
     """4x4 transform of eq. 4 for ``Omega = (x, y, z, psi, theta, phi)``."""
-    x, y, z, psi, theta, phi = omega6
+    x, y, z, psi, theta, phi = (float(c) for c in np.asarray(omega6, dtype=float).reshape(6))
     t = np.eye(4)
     t[:3, :3] = rot_z(phi) @ rot_y(theta) @ rot_x(psi)
     t[:3, 3] = (x, y, z)

@@ -70,7 +70,7 @@ class PeriodicGait:
             raise ConfigError(
                 "controller.gait", f"unknown gait {name!r}; allowed: {', '.join(GAITS)}"
             )
-        return cls(name=name, offsets=offsets, duty_factor=beta)
+        return cls(name=name, offsets=np.asarray(offsets, dtype=float), duty_factor=beta)
 
     def cycle_time(self, swing_time: float) -> float:
         """Cycle period [s]: a swing takes the non-support share of it."""

@@ -1,0 +1,263 @@
+"""How the body moves (paper section 5): balance control, along the trajectory or free.
+
+Each tick the supporting feet all move by one rigid transform in the body frame (the body
+moves by its inverse): a posture step (height, roll, pitch) toward level references under
+the feet, and a planar step that lowers the error E along the commanded arc (eq. 7,
+``balance = "trajectory"``) or in x, y and yaw (eq. 5, ``balance = "free"`` and deadlock
+escapes). A correction is added: the unloading sway or the return to the path. The step is
+scaled down until no supporting foot leaves its workspace and the robot stays stable.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from freegait.controller.balance import (
+    free_curvature,
+    free_gradient,
+    progress_curvature,
+    progress_gradient,
+    rate_limited_step,
+)
+from freegait.controller.config import ControllerConfig
+from freegait.controller.legs import Legs
+from freegait.controller.odometry import Odometry
+from freegait.controller.plan import CommandPlan
+from freegait.geometry import planar_exp, rot_x, rot_y, rot_z, transform_points
+from freegait.robot.workspace import CylinderWorkspaces
+from freegait.stability import static_margin
+
+Array = NDArray[np.float64]
+
+#: Shares of the wanted planar step tried, largest first, until one is feasible.
+STEP_SCALES = (1.0, 0.5, 0.25, 0.125)
+#: Planar motions [m] (yaw counted as arc length at the characteristic length) below this
+#: count as none.
+MOTION_EPS_M = 1e-7
+#: Deviations [m] from the path below this are not corrected.
+DEVIATION_DEADBAND_M = 1e-6
+#: The return to the path runs at this share of the speed limit.
+PATH_RETURN_SHARE = 0.5
+#: Fewest supporting feet for the body to move.
+MIN_SUPPORT = 3
+
+
+@dataclass(frozen=True)
+class BodyStep:
+    """The body motion of one tick.
+
+    Attributes:
+        transform: 4x4 rigid transform of the supporting feet in the body frame.
+        progressing: the planar motion moved the body.
+        blocked: the planar motion was cut short by a workspace or stability limit.
+    """
+
+    transform: Array
+    progressing: bool
+    blocked: bool
+
+
+@dataclass(frozen=True)
+class _Tick:
+    """What the feasibility check of one tick compares against."""
+
+    stance: NDArray[np.bool_]
+    excess_before: Array
+    margin_before: float
+    gravity: Array
+    com: Array
+
+
+def _yaw_of(rot: Array) -> float:
+    return float(np.arctan2(rot[1, 0], rot[0, 0]))
+
+
+def compose(
+    dz: float, posture_rot: Array, planar_rot: Array, planar_shift: Array, scale: float
+) -> Array:
+    """Eq. 6: ``Tz(z) M(gamma) Ry(theta) Rx(psi)`` with the planar part scaled."""
+    if scale != 1.0:
+        angle = scale * np.arctan2(planar_rot[1, 0], planar_rot[0, 0])
+        planar_rot, planar_shift = rot_z(angle), scale * planar_shift
+    t = np.eye(4)
+    t[:3, :3] = planar_rot @ posture_rot
+    t[:3, 3] = planar_shift + np.array([0.0, 0.0, dz])
+    return t
+
+
+class BodyMotion:
+    """Balance control of the body, with the posture kept level with the feet.
+
+    Attributes:
+        commanded_tilt: (roll, pitch) step [rad] the posture balance commanded last tick.
+    """
+
+    def __init__(
+        self, config: ControllerConfig, refs: Array, workspaces: CylinderWorkspaces, length: float
+    ) -> None:
+        self._config = config
+        self._refs = refs
+        self._ws = workspaces
+        self._length = length
+        self.commanded_tilt = np.zeros(2)
+
+    def reset(self) -> None:
+        self.commanded_tilt = np.zeros(2)
+
+    def step(
+        self,
+        dt: float,
+        legs: Legs,
+        plan: CommandPlan,
+        odometry: Odometry,
+        *,
+        gravity: Array,
+        com: Array,
+        escaping: bool,
+        unloading: int | None,
+    ) -> BodyStep:
+        """The body step of this tick."""
+        cfg = self._config
+        if dt <= 0.0 or legs.stance.sum() < MIN_SUPPORT:
+            return BodyStep(np.eye(4), False, False)
+        gain = min(1.0, dt / cfg.balance_time_constant)
+        # Posture and margins from the feet that really bear: a stance foot whose touch
+        # sensor is off says nothing about the ground.
+        support = legs.feet[legs.bearing]
+        dz, posture_rot = self._posture(dt, gain, support, legs.bearing)
+        free = escaping or cfg.balance == "free"
+        planar_rot, planar_shift = self._planar(dt, gain, legs.feet, plan, free)
+        extra = np.zeros(3)
+        if unloading is not None and not legs.swings:
+            extra = self._unload_shift(unloading, legs, plan, com, dt)
+        elif cfg.balance == "trajectory" and not escaping and plan.moving:
+            extra = self._path_return(dt, odometry, plan)
+        # The balance motion, then a correction: if the two together would break a limit,
+        # each alone is tried.
+        options = [(planar_rot, planar_shift + extra)]
+        if np.any(extra):
+            options += [(planar_rot, planar_shift), (np.eye(3), extra)]
+        wanted = self._size(*options[0])
+        tick = _Tick(
+            stance=legs.stance,
+            excess_before=self._ws.excess(legs.feet)[legs.stance],
+            margin_before=static_margin(com, support, gravity),
+            gravity=gravity,
+            com=com,
+        )
+        for rot, shift in options:
+            for scale in STEP_SCALES:
+                transform = compose(dz, posture_rot, rot, shift, scale)
+                if self._feasible(transform, legs, tick):
+                    moved = scale * self._size(rot, shift)
+                    progressing = moved > MOTION_EPS_M
+                    return BodyStep(
+                        transform, progressing, wanted > MOTION_EPS_M and moved < wanted - 1e-12
+                    )
+        blocked = wanted > MOTION_EPS_M
+        transform = compose(dz, posture_rot, np.eye(3), np.zeros(3), 1.0)
+        if self._feasible(transform, legs, tick):
+            return BodyStep(transform, False, blocked)
+        return BodyStep(np.eye(4), False, blocked)
+
+    def _posture(
+        self, dt: float, gain: float, support: Array, bearing: NDArray[np.bool_]
+    ) -> tuple[float, Array]:
+        """Height and attitude step: references under each bearing foot at the body height,
+        so that only the vertical misfit tilts or lifts the body (docs/controller.md)."""
+        cfg = self._config
+        level_refs = support.copy()
+        level_refs[:, 2] = self._refs[bearing, 2]
+        gradient = free_gradient(support, level_refs)[2:5]
+        curvature = free_curvature(support)[2:5]
+        limits = np.array([cfg.height_rate, cfg.attitude_rate, cfg.attitude_rate]) * dt
+        dz, droll, dpitch = rate_limited_step(gradient, curvature, limits, gain)
+        self.commanded_tilt = np.array([droll, dpitch])
+        return float(dz), rot_y(dpitch) @ rot_x(droll)
+
+    def _planar(
+        self, dt: float, gain: float, feet: Array, plan: CommandPlan, free: bool
+    ) -> tuple[Array, Array]:
+        """Planar step: eq. 5 in x, y, yaw when ``free``, else eq. 7 along the arc."""
+        cfg = self._config
+        if free:
+            gradient = free_gradient(feet, self._refs)
+            curvature = free_curvature(feet)
+            limits = np.array([cfg.speed, cfg.speed, cfg.yaw_rate]) * dt
+            dx, dy, dyaw = rate_limited_step(
+                gradient[[0, 1, 5]], curvature[[0, 1, 5]], limits, gain
+            )
+            return rot_z(dyaw), np.array([dx, dy, 0.0])
+        if plan.moving:
+            slope = progress_gradient(feet, self._refs, plan.twist)
+            curvature_u = progress_curvature(feet, plan.twist)
+            du = float(
+                rate_limited_step(
+                    np.array([slope]), np.array([curvature_u]), np.array([plan.rate * dt]), gain
+                )[0]
+            )
+            theta, shift = planar_exp(plan.twist, -du)
+            return rot_z(theta), np.array([shift[0], shift[1], 0.0])
+        return np.eye(3), np.zeros(3)
+
+    def _size(self, rot: Array, shift: Array) -> float:
+        """Planar motion [m]: translation plus yaw as arc length at the characteristic length."""
+        return float(np.hypot(*shift[:2])) + self._length * abs(_yaw_of(rot))
+
+    def _feasible(self, transform: Array, legs: Legs, tick: _Tick) -> bool:
+        """No supporting foot leaves its workspace and the robot stays statically stable.
+
+        The centre of mass is taken where it is before the move: one tick shifts it by well
+        under a millimetre in the body frame, and it is computed afresh every tick.
+        """
+        stance = tick.stance
+        moved = legs.feet.copy()
+        moved[stance] = transform_points(transform, moved[stance])
+        excess = self._ws.excess(moved)[stance]
+        if np.any((excess > 0.0) & (excess > tick.excess_before + 1e-12)):
+            return False
+        margin = static_margin(tick.com, moved[legs.bearing], transform[:3, :3] @ tick.gravity)
+        return margin >= self._config.min_margin or margin >= tick.margin_before - 1e-12
+
+    def _path_return(self, dt: float, odometry: Odometry, plan: CommandPlan) -> Array:
+        """Feet shift that brings the body back onto the commanded path.
+
+        Trajectory balance keeps the body on its arc; only a deadlock escape or an unloading
+        sway can leave it, and this term returns the body to the arc afterwards, at half the
+        speed limit, following odometry of the controller's own body motions.
+        """
+        deviation = odometry.path_deviation(plan.twist)
+        size = float(np.hypot(*deviation))
+        if size < DEVIATION_DEADBAND_M:
+            return np.zeros(3)
+        step = min(size, PATH_RETURN_SHARE * self._config.speed * dt)
+        return np.array([deviation[0], deviation[1], 0.0]) * (step / size)
+
+    def _unload_shift(
+        self, leg: int, legs: Legs, plan: CommandPlan, com: Array, dt: float
+    ) -> Array:
+        """Shift the body toward the centroid of the support left when ``leg`` lifts.
+
+        Used only when a leg may step but its lift would leave the robot unstable (on four
+        legs, always): the feet move opposite to the desired body shift.
+        """
+        support = legs.stance.copy()
+        support[leg] = False
+        centroid = legs.feet[support].mean(axis=0)
+        offset = centroid[:2] - com[:2]
+        # Never sway backwards along the motion: that would undo the progress just made
+        # and push the feet that stepped last out of their workspaces.
+        heading = plan.twist[:2]
+        speed = float(np.hypot(*heading))
+        if speed > 1e-9 and plan.moving:
+            along = float(offset @ heading) / speed**2
+            if along < 0.0:
+                offset = offset - along * heading
+        dist = float(np.hypot(*offset))
+        if dist < 1e-9:
+            return np.zeros(3)
+        step = min(dist, self._config.speed * dt)
+        return -np.array([offset[0], offset[1], 0.0]) * (step / dist)

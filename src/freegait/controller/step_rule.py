@@ -1,0 +1,112 @@
+"""When a leg steps (paper section 4): the free gait's step rule.
+
+A supporting leg may lift when it lags its reference more than both ring neighbours (within
+a tolerance), both neighbours support, its foothold would move by at least ``min_step``, it
+has been allowed for ``duty_delay``, and the support left keeps the required static margin.
+A leg allowed to step but blocked by stability keeps its turn while the body sways over the
+other feet (the unloading sway, which the body motion performs).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from freegait.controller.aep import lag
+from freegait.controller.config import ControllerConfig
+from freegait.controller.gait import choose_lifts, neighbour_winners
+from freegait.controller.legs import Legs
+from freegait.controller.plan import CommandPlan
+from freegait.robot.workspace import CylinderWorkspaces
+
+Array = NDArray[np.float64]
+MarginOf = Callable[[NDArray[np.bool_]], float]
+
+#: On a stop, a leg steps back to its reference only if it is off by this share of the
+#: smallest workspace radius (small offsets are not worth a step when standing).
+STOP_STEP_SHARE = 0.3
+#: Slack [s] in comparing the time a leg has been allowed with ``duty_delay``.
+TIME_SLACK_S = 1e-12
+
+
+def lags_and_distances(legs: Legs, refs: Array, plan: CommandPlan) -> tuple[Array, Array]:
+    """Each foot's lag behind its reference [m] (progress units) and distance to its AEP [m]."""
+    if plan.is_stop:
+        lags = np.hypot(*(legs.feet[:, :2] - refs[:, :2]).T)
+    else:
+        lags = lag(legs.feet[:, :2], refs[:, :2], plan.twist)
+    distance = np.hypot(*(plan.aep[:, :2] - legs.feet[:, :2]).T)
+    return lags, distance
+
+
+def step_threshold(config: ControllerConfig, plan: CommandPlan, ws: CylinderWorkspaces) -> float:
+    """Least foothold move [m] that makes a step worth it."""
+    if plan.is_stop:
+        return max(config.min_step, STOP_STEP_SHARE * float(np.min(ws.radius)))
+    return config.min_step
+
+
+class FreeStepRule:
+    """The paper's step rule, with the duty delay and the unloading turn.
+
+    Attributes:
+        unloading: the leg whose turn is kept while the body sways off it, if any.
+    """
+
+    def __init__(self, config: ControllerConfig, neighbours: NDArray[np.int64]) -> None:
+        self._config = config
+        self._neighbours = neighbours
+        n = len(neighbours)
+        self._allowed_since: list[float | None] = [None] * n
+        self.unloading: int | None = None
+
+    def reset(self) -> None:
+        self._allowed_since = [None] * len(self._neighbours)
+        self.unloading = None
+
+    def forget(self, leg: int) -> None:
+        """``leg`` lifted (for any reason): its wait starts afresh next time."""
+        self._allowed_since[leg] = None
+
+    def decide(
+        self,
+        t: float,
+        legs: Legs,
+        lags: Array,
+        worth: NDArray[np.bool_],
+        stroke: float,
+        margin_of: MarginOf,
+    ) -> list[int]:
+        """Legs to lift now, most-lagging first."""
+        cfg = self._config
+        tolerance = cfg.lag_tolerance * stroke
+        allowed = neighbour_winners(lags, legs.stance, self._neighbours, tolerance) & worth
+        ready = np.zeros_like(allowed)
+        for i in range(len(allowed)):
+            if allowed[i]:
+                since = self._allowed_since[i]
+                if since is None:
+                    self._allowed_since[i] = since = t
+                ready[i] = t - since >= cfg.duty_delay - TIME_SLACK_S
+            else:
+                self._allowed_since[i] = None
+        # A leg being unloaded keeps its turn while the sway, which changes every lag,
+        # brings the body over the other feet.
+        keep = self.unloading
+        if keep is not None and legs.stance[keep] and not legs.swings and worth[keep]:
+            ready[keep] = True
+        if not ready.any():
+            self.unloading = None
+            return []
+        lifted = choose_lifts(
+            ready, lags, legs.stance, margin_of, cfg.stability_margin, self._neighbours
+        )
+        blocked = [i for i in np.flatnonzero(ready) if i not in lifted]
+        if not blocked or legs.swings or lifted:
+            # Any leg swinging, those lifted now included, ends the unloading turn.
+            self.unloading = None
+        elif keep not in blocked:
+            self.unloading = int(max(blocked, key=lambda k: lags[k]))
+        return lifted
