@@ -228,7 +228,7 @@ def test_demo_falls_back_to_kinematic_with_a_notice(
     short = scenarios.demo_scenario_text().replace("duration = 22.0", "duration = 1.0", 1)
     assert short != scenarios.demo_scenario_text()
     monkeypatch.setattr(scenarios, "demo_scenario_text", lambda: short)
-    monkeypatch.setattr(cli, "_mujoco_available", lambda: False)
+    monkeypatch.setattr(cli.demo, "mujoco_available", lambda: False)
     out = tmp_path / "demo"
     assert cli.main(["demo", "--out", str(out)]) == 0
     captured = capsys.readouterr()

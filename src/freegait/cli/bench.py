@@ -1,0 +1,21 @@
+"""``freegait bench``: time the controller, the simulators and the sweep machinery."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+
+def register(sub: Any) -> None:
+    p = sub.add_parser("bench", help="time the controller and the simulators")
+    p.add_argument("--json", default=None, metavar="PATH", help="also write the figures as JSON")
+    p.add_argument("--quick", action="store_true", help="short episodes (noisier figures)")
+    p.set_defaults(handler=handle)
+
+
+def handle(args: argparse.Namespace) -> int:
+    import freegait.sweep.benchmark  # noqa: F401  (registers the sweep benchmark)
+    from freegait.bench import bench_command
+
+    code: int = bench_command(args.json, args.quick)
+    return code
