@@ -92,7 +92,7 @@ def test_angles_in_rad_or_deg_and_out_of_range_hint() -> None:
     assert info.value.field == "commands[0].crab"
     assert "[-2 pi, 2 pi]" in info.value.message and "crab_deg = 90" in info.value.message
     assert v.angle_value(-2 * math.pi, "a") == -2 * math.pi
-    with pytest.raises(ConfigError, match="commands.crab_deg: give either"):
+    with pytest.raises(ConfigError, match=r"commands\.crab_deg: give either"):
         v.Fields({"crab": 1, "crab_deg": 1}, "commands").angle("crab", 0.0)
     with pytest.raises(ConfigError, match=r"yaw_deg: must be a finite number in \[-360, 360\]"):
         v.Fields({"yaw_deg": 400}, "").angle("yaw")
