@@ -16,6 +16,7 @@ from freegait.controller.config import ControllerConfig
 from freegait.errors import ConfigError, ScenarioError
 from freegait.robot import builtin_robot
 from freegait.scenario import Scenario, demo_scenario, demo_scenario_text, load_scenario
+from freegait.sim.mujoco_options import MujocoOptions
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 GO = "[[commands]]\nt = 0.0\nradius = inf\n"
@@ -116,7 +117,9 @@ def test_controller_and_mujoco_tables() -> None:
     )
     assert s.controller == ControllerConfig(speed=0.2, duty_delay=0.1, balance="free",
                                             search_rings=4)
-    assert dict(s.mujoco) == {"physics_dt": 0.001, "settle_time": 0, "region": [-2, 2, -2, 2]}
+    assert s.mujoco == MujocoOptions(physics_dt=0.001, settle_time=0.0, region=(-2, 2, -2, 2))
+    assert s.mujoco.region == (-2.0, -2.0 + 4.0, -2.0, 2.0)
+    assert all(isinstance(x, float) for x in (s.mujoco.settle_time, *s.mujoco.region))
 
 
 @pytest.mark.parametrize(
@@ -139,7 +142,9 @@ def test_controller_and_mujoco_tables() -> None:
         ("[controller]\nspeed = -0.3\n" + GO, "controller.speed", "> 0"),
         ("[controller]\nsped = 0.3\n" + GO, "controller.sped", "speed"),
         ('[controller]\nbalance = "wobbly"\n' + GO, "controller.balance", "trajectory, free"),
-        ('[mujoco]\nsolver = "newton"\n' + GO, "mujoco.solver", "a number, a boolean"),
+        ('[mujoco]\nsolver = "newton"\n' + GO, "mujoco.solver", "allowed: physics_dt"),
+        ("[mujoco]\nregion = [1, 0, 0, 1]\n" + GO, "mujoco.region", "min < max"),
+        ("[mujoco]\ntilt_limit = 0\n" + GO, "mujoco.tilt_limit", "> 0"),
         ('[initial]\nfeet = "anywhere"\n' + GO, "initial.feet", "reference, random"),
         ("[initial]\nfeet = [[0.1, 0.2]]\n" + GO, "initial.feet[0]", "[x, y, z]"),
         ("[initial]\nfeet = [[0.1, 0.2, 0.0]]\n" + GO, "initial.feet", "6 legs"),
@@ -314,18 +319,41 @@ def test_readme_scenario_example_loads() -> None:
 
 
 def test_mujoco_timing_is_checked_without_mujoco() -> None:
-    with pytest.raises(ScenarioError) as info:
+    with pytest.raises(ConfigError) as info:
         load_scenario('sim = "mujoco"\ncontrol_dt = 0.003\n' + GO)
     assert info.value.field == "control_dt" and "whole multiple" in info.value.message
-    with pytest.raises(ScenarioError, match=r"mujoco\.physics_dt"):
+    with pytest.raises(ConfigError, match=r"mujoco\.physics_dt"):
         load_scenario('sim = "mujoco"\n[mujoco]\nphysics_dt = -1\n' + GO)
     s = load_scenario('sim = "mujoco"\ncontrol_dt = 0.004\n[mujoco]\nphysics_dt = 0.001\n' + GO)
-    assert s.mujoco["physics_dt"] == 0.001
+    assert s.mujoco.physics_dt == 0.001
 
 
 @pytest.mark.skipif(importlib.util.find_spec("mujoco") is None, reason="needs mujoco")
 def test_unknown_mujoco_option_is_named() -> None:
-    with pytest.raises(ScenarioError) as info:
+    with pytest.raises(ConfigError) as info:
         load_scenario('sim = "mujoco"\n[mujoco]\ngravity = 3\n' + GO)
     assert info.value.field == "mujoco.gravity"
     assert "physics_dt" in info.value.message
+
+
+@pytest.mark.parametrize("crab", ["90", "-7.0", "1e3"])
+def test_crab_outside_two_pi_is_refused_with_a_degrees_hint(crab: str) -> None:
+    with pytest.raises(ConfigError) as info:
+        load_scenario(f"[[commands]]\nt = 0.0\nradius = inf\ncrab = {crab}\n")
+    assert info.value.field == "commands[0].crab"
+    assert "[-2 pi, 2 pi]" in info.value.message and "crab_deg" in info.value.message
+
+
+def test_crab_in_degrees_equals_crab_in_radians() -> None:
+    deg = load_scenario("[[commands]]\nt = 0.0\nradius = 2.0\ncrab_deg = 30\n")
+    rad = load_scenario(f"[[commands]]\nt = 0.0\nradius = 2.0\ncrab = {math.radians(30)!r}\n")
+    assert deg.schedule.commands == rad.schedule.commands
+    assert deg.schedule.commands[0].crab == pytest.approx(math.pi / 6, rel=1e-15)
+    with pytest.raises(ConfigError) as info:
+        load_scenario("[[commands]]\nt = 0.0\nradius = 2.0\ncrab = 0.1\ncrab_deg = 30\n")
+    assert info.value.field == "commands[0].crab_deg" and "not both" in info.value.message
+    with pytest.raises(ConfigError, match=r"commands\[0\]\.crab_deg: must be a finite number"):
+        load_scenario("[[commands]]\nt = 0.0\nradius = 2.0\ncrab_deg = 720\n")
+    assert DrivingCommand(crab=2 * math.pi).crab == 2 * math.pi
+    with pytest.raises(ConfigError, match="crab"):
+        DrivingCommand(crab=7.0)

@@ -11,15 +11,19 @@ import math
 from bisect import bisect_right
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from freegait import validation as v
 from freegait.errors import ConfigError
 
-
-def _check_finite_or_inf(field: str, value: float) -> None:
-    if not isinstance(value, (int, float)) or math.isnan(value):
-        raise ConfigError(field, f"must be a number, got {value!r}")
+#: Fields of one ``[[commands]]`` table (``crab`` may also be given as ``crab_deg``).
+COMMAND_KEYS = ("t", "radius", "crab", "crab_deg", "vx", "vy", "wz", "max_speed",
+                "max_yaw_rate", "stop")
+_TWIST_KEYS = ("vx", "vy", "wz")
+_ARC_KEYS = ("radius", "crab", "crab_deg")
+_CAP_KEYS = ("max_speed", "max_yaw_rate")
 
 
 @dataclass(frozen=True)
@@ -41,14 +45,10 @@ class DrivingCommand:
     max_yaw_rate: float = math.inf
 
     def __post_init__(self) -> None:
-        _check_finite_or_inf("radius", self.radius)
-        if not isinstance(self.crab, (int, float)) or not math.isfinite(self.crab):
-            raise ConfigError("crab", f"must be a finite angle in rad, got {self.crab!r}")
-        for name in ("max_speed", "max_yaw_rate"):
-            value = getattr(self, name)
-            _check_finite_or_inf(name, value)
-            if value < 0:
-                raise ConfigError(name, f"must be >= 0 (inf for no cap), got {value!r}")
+        v.real(self.radius, "radius", finite=False)
+        v.angle_value(self.crab, "crab")
+        for name in _CAP_KEYS:
+            v.real(getattr(self, name), name, lo=0, finite=False)
 
     @classmethod
     def from_twist(cls, vx: float, vy: float, wz: float) -> DrivingCommand:
@@ -58,8 +58,7 @@ class DrivingCommand:
         ``max_speed = |v|`` and ``max_yaw_rate = |wz|``. A zero twist is :meth:`stop`.
         """
         for name, value in (("vx", vx), ("vy", vy), ("wz", wz)):
-            if not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ConfigError(name, f"must be a finite number, got {value!r}")
+            v.real(value, name)
         speed = math.hypot(vx, vy)
         if speed == 0.0 and wz == 0.0:
             return cls.stop()
@@ -153,3 +152,65 @@ class CommandSchedule:
     def at(self, t: float) -> DrivingCommand:
         """The command in force at time ``t`` [s]."""
         return self.commands[self.index_at(t)]
+
+
+# ---- the [[commands]] tables of a scenario ------------------------------------------------
+def command_from_table(raw: object, where: str) -> tuple[float, DrivingCommand]:
+    """The start time [s] and command of one ``[[commands]]`` table at field path ``where``.
+
+    Exactly one form: ``radius`` and ``crab`` (or ``crab_deg``) with optional caps, a twist
+    ``vx, vy, wz``, or ``stop = true``.
+    """
+    f = v.Fields(raw, where, COMMAND_KEYS)
+    t = f.real("t", v.Fields.REQUIRED, lo=0, hint="every command needs its start time t [s]")
+    arc = [k for k in _ARC_KEYS if k in f]
+    twist = [k for k in _TWIST_KEYS if k in f]
+    caps = [k for k in _CAP_KEYS if k in f]
+    if f.boolean("stop", False):
+        given = arc + twist + caps
+        if given:
+            raise ConfigError(f.path(given[0]),
+                              "contradicts stop = true; a stop takes no other fields")
+        return t, DrivingCommand.stop()
+    if arc and twist:
+        raise ConfigError(
+            f.path(arc[0]),
+            f"contradicts {f.path(twist[0])}; give either radius and crab, or vx, vy and wz",
+        )
+    if twist:
+        if caps:
+            raise ConfigError(
+                f.path(caps[0]),
+                "not allowed with vx, vy, wz: the twist's magnitude already caps the speed",
+            )
+        vx, vy, wz = (f.real(k, 0.0) for k in _TWIST_KEYS)
+        return t, DrivingCommand.from_twist(vx, vy, wz)
+    if not arc:
+        raise ConfigError(where, "needs radius (and crab), or vx, vy, wz, or stop = true; "
+                                 "none given")
+    return t, DrivingCommand(
+        radius=f.real("radius", math.inf, finite=False),
+        crab=f.angle("crab", 0.0),
+        max_speed=f.real("max_speed", math.inf, finite=False, lo=0),
+        max_yaw_rate=f.real("max_yaw_rate", math.inf, finite=False, lo=0),
+    )
+
+
+def schedule_from_tables(raw: Any, where: str = "commands") -> CommandSchedule:
+    """The schedule of a scenario's ``[[commands]]`` list (times from 0, increasing)."""
+    if raw is None:
+        raise ConfigError(where, "missing; give at least one [[commands]] table with t = 0")
+    if not isinstance(raw, list) or not raw:
+        raise ConfigError(where, "must be one or more [[commands]] tables")
+    pairs = [command_from_table(c, v.join(where, i)) for i, c in enumerate(raw)]
+    if pairs[0][0] != 0.0:
+        raise ConfigError(
+            f"{where}[0].t", f"the first command must start at t = 0, got {pairs[0][0]}"
+        )
+    for i in range(1, len(pairs)):
+        if not pairs[i][0] > pairs[i - 1][0]:
+            raise ConfigError(
+                f"{where}[{i}].t",
+                f"times must increase; got {pairs[i - 1][0]} then {pairs[i][0]}",
+            )
+    return CommandSchedule.from_pairs(pairs)

@@ -25,6 +25,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from freegait.sim.mujoco_options import MujocoOptions
+
 #: The report's file name inside the output directory.
 REPORT_NAME = "report.html"
 #: Plots embedded in the report, in order, with their captions.
@@ -182,9 +184,9 @@ def _summary_rows(src: _Sources) -> list[tuple[str, str]]:
         if meta.get("control_dt") is not None:
             text += f", control period {float(meta['control_dt']) * 1000:g} ms"
         if src.scenario is not None and sim == "mujoco":
-            opts = dict(src.scenario.mujoco)
-            text += f", physics step {float(opts.get('physics_dt', 0.002)) * 1000:g} ms"
-            extra = {k: v for k, v in opts.items() if k != "physics_dt"}
+            opts, defaults = src.scenario.mujoco.as_table(), MujocoOptions().as_table()
+            text += f", physics step {float(opts['physics_dt']) * 1000:g} ms"
+            extra = {k: v for k, v in opts.items() if k != "physics_dt" and v != defaults[k]}
             if extra:
                 text += f", options {json.dumps(_json_safe(extra))}"
         rows.append(("simulator", text))

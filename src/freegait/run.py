@@ -78,11 +78,7 @@ def make_simulator(scenario: Scenario, robot: Any, terrain: Any) -> Any:
         raise ConfigError(
             "sim", f"'mujoco' needs the MuJoCo extra (pip install 'freegait[mujoco]'): {exc}"
         ) from None
-    try:
-        return MujocoSimulator(robot, terrain, control_dt=scenario.control_dt, **scenario.mujoco)
-    except TypeError as exc:
-        # An unknown [mujoco] option: name it like every other bad field.
-        raise ConfigError("mujoco", f"invalid option: {exc}") from None
+    return MujocoSimulator(robot, terrain, scenario.mujoco, control_dt=scenario.control_dt)
 
 
 class _Progress:

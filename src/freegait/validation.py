@@ -159,12 +159,15 @@ def vector(
     n: int,
     *,
     unit: str = "",
+    what: str = "",
     error: type[ConfigError] = ConfigError,
 ) -> tuple[float, ...]:
-    """A list of ``n`` finite numbers, as a tuple of floats."""
+    """A list of ``n`` finite numbers, as a tuple of floats (``what`` names the list's form
+    in the message, e.g. ``"[x, y, z]"``)."""
     if not isinstance(value, (list, tuple)) or len(value) != n:
+        form = what or f"a list of {n} numbers"
         where = f" in {unit}" if unit else ""
-        raise error(field, f"must be a list of {n} numbers{where}, got {value!r}")
+        raise error(field, f"must be {form}{where}, got {value!r}")
     return tuple(real(v, join(field, i), error=error) for i, v in enumerate(value))
 
 
@@ -261,8 +264,8 @@ class Fields:
             raise self.error(self.path(key), f"missing{'; ' + hint if hint else ''}")
         return default
 
-    def real(self, key: str, default: Any = REQUIRED, **kw: Any) -> float:
-        return real(self.get(key, default), self.path(key), error=self.error, **kw)
+    def real(self, key: str, default: Any = REQUIRED, *, hint: str = "", **kw: Any) -> float:
+        return real(self.get(key, default, hint=hint), self.path(key), error=self.error, **kw)
 
     def integer(self, key: str, default: Any = REQUIRED, **kw: Any) -> int:
         return integer(self.get(key, default), self.path(key), error=self.error, **kw)
@@ -277,9 +280,10 @@ class Fields:
         return choice(self.get(key, default), self.path(key), choices, error=self.error)
 
     def vector(
-        self, key: str, n: int, default: Any = REQUIRED, *, unit: str = ""
+        self, key: str, n: int, default: Any = REQUIRED, *, unit: str = "", what: str = ""
     ) -> tuple[float, ...]:
-        return vector(self.get(key, default), self.path(key), n, unit=unit, error=self.error)
+        return vector(self.get(key, default), self.path(key), n, unit=unit, what=what,
+                      error=self.error)
 
     def table(self, key: str, allowed: Iterable[str] | None = None) -> Fields:
         return Fields(self.get(key, {}), self.path(key), allowed, error=self.error)

@@ -12,7 +12,7 @@ with the same arguments and driven by the same actions produce identical traject
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -23,15 +23,10 @@ from freegait.geometry import matrix_to_rpy
 from freegait.interface import Action, GroundTruth, Sensors
 from freegait.robot.model import RobotModel
 from freegait.sim.mujoco_model import TERRAIN_GEOM, TORSO, PhysicsParams, build_model
+from freegait.sim.mujoco_options import MujocoOptions
 from freegait.stability import static_margin
 
 Array = NDArray[np.float64]
-
-
-def _positive(field: str, value: object) -> float:
-    if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-        raise ConfigError(field, f"must be a finite number > 0, got {value!r}")
-    return float(value)
 
 
 class MujocoSimulator:
@@ -42,23 +37,9 @@ class MujocoSimulator:
         terrain: the ground (a :class:`~freegait.terrain.Terrain`); sampled into the model's
             heightfield and queried for heights at reset and for the fall test.
         control_dt: control period [s]; a whole multiple of ``physics_dt``.
-        physics_dt: MuJoCo time step [s].
-        contact_threshold: touch-sensor normal force [N] above which a foot is in contact.
-            0.5 N is ~ 1/8 of a foot's share of the weight of a 2.3 kg hexapod standing on
-            six legs and ~ 1/15 on a tripod: above servo and impact chatter of a swing
-            foot grazing the ground, well below a loaded foot.
-        tilt_limit: body tilt [rad] (angle between body z and world z) beyond which the
-            robot counts as fallen; 0.5 rad (29°) is far beyond any posture the controller
-            commands on the built-in terrains (slopes up to ~ 15°).
-        collapse_fraction: the robot counts as fallen when the body centre is lower than
-            this fraction of ``robot.standing_height`` above the terrain under it.
-        settle_time: time [s] the robot holds its reset joints before time 0 (lets the
-            contacts load and the servos take the weight).
-        workspace_tolerance: distance [m] a stance foot may be outside its workspace
-            before it counts as a workspace violation (servo tracking error under load).
-        region: ``(x_min, x_max, y_min, y_max)`` [m] covered by the heightfield; leaving it
-            counts as fallen (there is no ground outside).
-        hfield_resolution: heightfield spacing [m].
+        options: the ``[mujoco]`` options (:class:`~freegait.sim.mujoco_options.MujocoOptions`,
+            defaults when None).
+        changes: single options overriding ``options`` (``region=...``), by name.
         params: servo/contact parameters (:class:`~freegait.sim.mujoco_model.PhysicsParams`).
     """
 
@@ -66,38 +47,22 @@ class MujocoSimulator:
         self,
         robot: RobotModel,
         terrain: object,
+        options: MujocoOptions | None = None,
         *,
         control_dt: float = 0.01,
-        physics_dt: float = 0.002,
-        contact_threshold: float = 0.5,
-        tilt_limit: float = 0.5,
-        collapse_fraction: float = 0.5,
-        settle_time: float = 0.5,
-        workspace_tolerance: float = 0.005,
-        region: Sequence[float] = (-3.0, 3.0, -3.0, 3.0),
-        hfield_resolution: float = 0.01,
         params: PhysicsParams | None = None,
+        **changes: Any,
     ) -> None:
-        control_dt = _positive("sim.control_dt", control_dt)
-        physics_dt = _positive("sim.physics_dt", physics_dt)
-        ratio = control_dt / physics_dt
-        n_sub = round(ratio)
-        if n_sub < 1 or abs(ratio - n_sub) > 1e-9 * max(1.0, ratio):
-            raise ConfigError(
-                "sim.control_dt",
-                f"must be a whole multiple of sim.physics_dt = {physics_dt:g} s, "
-                f"got {control_dt:g} s ({ratio:.6g} physics steps)",
-            )
-        self.contact_threshold = _positive("sim.contact_threshold", contact_threshold)
-        self.tilt_limit = _positive("sim.tilt_limit", tilt_limit)
-        self.collapse_fraction = _positive("sim.collapse_fraction", collapse_fraction)
-        if not isinstance(settle_time, (int, float)) or not math.isfinite(settle_time) \
-                or settle_time < 0:
-            raise ConfigError("sim.settle_time", f"must be a number >= 0 s, got {settle_time!r}")
-        self.settle_time = float(settle_time)
-        if not isinstance(workspace_tolerance, (int, float)) or workspace_tolerance < 0:
-            raise ConfigError("sim.workspace_tolerance", "must be a number >= 0 m")
-        self.workspace_tolerance = float(workspace_tolerance)
+        opts = (options if options is not None else MujocoOptions()).replace(**changes)
+        n_sub = opts.substeps(control_dt, "sim.control_dt")
+        control_dt, physics_dt, region = float(control_dt), opts.physics_dt, opts.region
+        hfield_resolution = opts.hfield_resolution
+        self.options = opts
+        self.contact_threshold = opts.contact_threshold
+        self.tilt_limit = opts.tilt_limit
+        self.collapse_fraction = opts.collapse_fraction
+        self.settle_time = opts.settle_time
+        self.workspace_tolerance = opts.workspace_tolerance
 
         self.robot = robot
         self.terrain = terrain
