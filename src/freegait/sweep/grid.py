@@ -9,7 +9,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from freegait.errors import ConfigError
-from freegait.sweep.spec import Axis, SweepError, SweepSpec, format_value, is_scalar, short_hash
+from freegait.sweep.axes import Axis, SweepError, format_value, is_scalar, short_hash
+from freegait.sweep.spec import SweepSpec
 
 
 @dataclass(frozen=True)
