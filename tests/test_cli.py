@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import io
 import json
 import math
 from pathlib import Path
@@ -14,6 +15,7 @@ from freegait import cli
 from freegait.errors import ConfigError
 from freegait.log import EpisodeLog
 from freegait.metrics import METRIC_KEYS
+from freegait.progress import PlainProgress, progress_bar
 from freegait.run import OUTPUT_FILES, run_episode, write_outputs
 from freegait.scenario import load_scenario
 
@@ -172,14 +174,46 @@ def test_log_follows_the_loop() -> None:
     assert result.metrics["ticks"] == 200
 
 
-def test_progress_bar_on_stderr(capsys: pytest.CaptureFixture[str]) -> None:
+def test_progress_off_a_terminal_writes_no_carriage_returns(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
     scenario = load_scenario(SHORT)
-    run_episode(scenario, progress=True)
-    assert "tick" in capsys.readouterr().err
+    run_episode(scenario, progress=True)  # stderr captured: not a terminal
+    assert "\r" not in capsys.readouterr().err
     run_episode(scenario, progress=False)
     assert capsys.readouterr().err == ""
     run_episode(scenario, progress=None)  # 2 s of kinematic simulation is far below 3 s
     assert capsys.readouterr().err == ""
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_on_a_terminal_is_a_live_bar() -> None:
+    stream = _Terminal()
+    bar = progress_bar(50, "kinematic sim", "tick", stream=stream)
+    for _ in range(50):
+        bar.update(1)
+    bar.close()
+    assert "tick" in stream.getvalue() and "\r" in stream.getvalue()
+
+
+def test_plain_progress_prints_a_line_now_and_then() -> None:
+    now = [0.0]
+    stream = io.StringIO()
+    bar = PlainProgress(1000, "sweep s", "episode", stream=stream, interval=40.0,
+                        clock=lambda: now[0])
+    for _ in range(1000):
+        now[0] += 0.125  # 125 s in all (exact in binary): a line every 40 s
+        bar.update(1)
+    bar.close()
+    lines = stream.getvalue().splitlines()
+    assert lines == ["sweep s: 320/1000 episodes (32 %)", "sweep s: 640/1000 episodes (64 %)",
+                     "sweep s: 960/1000 episodes (96 %)"]
+    assert "\r" not in stream.getvalue()
+    assert progress_bar(5, "x", "tick", stream=stream, enabled=False).update(1) is None
 
 
 def test_failed_write_leaves_no_outputs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -17,15 +17,12 @@ import numpy as np
 import pytest
 
 from freegait import cli
-from freegait.sweep import load_sweep, run_sweep
-from freegait.sweep.grid import expand
+from freegait.sweep import SweepInterruptedError, engines, load_sweep, run_sweep
+from freegait.sweep.grid import axis_probes, expand
 from freegait.sweep.store import EPISODES_FILE, read_jsonl
 from freegait.sweep.summary import bootstrap_median, wilson_interval
 
 ROOT = Path(__file__).resolve().parents[1]
-pytestmark = pytest.mark.skipif(
-    not (ROOT / "src/freegait/controller/controller.py").exists(), reason="needs the controller"
-)
 
 #: 4 densities x 25 terrains x 2 command lists = 200 tiny episodes (15 ticks each).
 SWEEP_200 = """
@@ -280,3 +277,74 @@ def test_bootstrap_interval_contains_the_median_and_is_seeded() -> None:
     y = np.r_[x, -np.inf]
     med, lo, hi = bootstrap_median(y, np.random.default_rng(1), 500)
     assert lo <= med <= hi
+
+
+#: 100 x 100 x 100 = 10^6 grid points, each value valid on its own.
+SPEEDS = ", ".join(repr(0.05 + 0.001 * i) for i in range(100))
+SWEEP_MILLION = f"""
+[base]
+duration = 0.1
+[base.terrain]
+kind = "rough"
+[[base.commands]]
+t = 0
+radius = inf
+[axes]
+"terrain.seed" = {{ range = 100 }}
+"controller.speed" = {{ values = [{SPEEDS}] }}
+"initial.seed" = {{ range = 100 }}
+"""
+
+
+def test_a_million_points_start_after_checking_each_axis_value_once(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import freegait.scenario as scenarios
+
+    spec = load_sweep(SWEEP_MILLION)
+    assert spec.n_episodes == 10**6
+    built: list[int] = []
+    real_build = scenarios.scenario_from_dict
+
+    def counting(*args: object, **kw: object) -> object:
+        built.append(1)
+        return real_build(*args, **kw)  # type: ignore[arg-type]
+
+    started: list[int] = []
+
+    def first_episode(task: tuple[str, object]) -> dict[str, object]:
+        started.append(len(built))
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(scenarios, "scenario_from_dict", counting)
+    monkeypatch.setattr(engines, "run_task", first_episode)
+    with pytest.raises(SweepInterruptedError) as info:
+        run_sweep(spec, tmp_path / "big", workers=1, progress=False)
+    # Each of the 300 axis values once (the all-first point shared by the three axes), then
+    # the first episode's own scenario: not 10^6 checks.
+    assert len(axis_probes(spec)) == 3 * 100 - 2
+    assert started == [298 + 1]
+    assert info.value.total == 10**6 and info.value.done == 0
+
+
+def test_a_bad_combination_of_good_values_is_an_episode_error(tmp_path: Path) -> None:
+    text = """
+[base]
+[[base.commands]]
+t = 0
+radius = inf
+[axes]
+duration = [0.1, 0.005]
+control_dt = [0.001, 0.01]
+"""
+    spec = load_sweep(text)
+    # Each value is fine with the other axis's first; only 0.01 s ticks in 0.005 s are not.
+    assert [p.values(spec.axes) for p in axis_probes(spec)] == [
+        (0.1, 0.001), (0.1, 0.01), (0.005, 0.001)]
+    outcome = run_sweep(spec, tmp_path / "s", workers=1, progress=False)
+    assert outcome.total == 4 and outcome.errors == 1
+    records = read_jsonl(tmp_path / "s" / EPISODES_FILE)
+    bad = [r for r in records.values() if r["error"]]
+    assert [r["point"] for r in bad] == [{"duration": "0.005", "control_dt": "0.01"}]
+    assert "axes.control_dt" in bad[0]["error"] and "must not exceed duration" in bad[0]["error"]
+    assert bad[0]["metrics"] is None

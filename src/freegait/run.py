@@ -11,7 +11,6 @@ import contextlib
 import json
 import math
 import os
-import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -26,6 +25,7 @@ from freegait.geometry import matrix_to_rpy
 from freegait.interface import Observation
 from freegait.log import EpisodeLog, LogRecorder
 from freegait.metrics import can_move, compute_metrics
+from freegait.progress import progress_bar
 from freegait.scenario import Scenario
 
 #: Episodes expected to take longer than this [s] of wall time get a progress bar.
@@ -92,10 +92,7 @@ class _Progress:
             self._open(0)
 
     def _open(self, done: int) -> None:
-        from tqdm import tqdm
-
-        self.bar = tqdm(total=self.total, initial=done, desc=self.label, unit="tick",
-                        file=sys.stderr, leave=False, dynamic_ncols=True)
+        self.bar = progress_bar(self.total, self.label, "tick", initial=done)
 
     def update(self, done: int) -> None:
         if self.bar is not None:

@@ -25,7 +25,6 @@ if not os.environ.get("DISPLAY"):
 
 import contextlib
 import math
-import sys
 import tempfile
 from collections.abc import Generator
 from pathlib import Path
@@ -269,10 +268,9 @@ class VideoRecorder:
         data = mujoco.MjData(model)
         bar = None
         if self.progress or (self.progress is None and len(self._pending) >= PROGRESS_FRAMES):
-            from tqdm import tqdm
+            from freegait.progress import progress_bar
 
-            bar = tqdm(total=len(self._pending), desc="rendering", unit="frame",
-                       file=sys.stderr, leave=False, dynamic_ncols=True)
+            bar = progress_bar(len(self._pending), "rendering", "frame")
         try:
             for k, (t, qpos, direction, support) in enumerate(self._pending):
                 data.qpos[:] = qpos

@@ -17,23 +17,22 @@ from __future__ import annotations
 import math
 import sys
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from freegait.errors import FreegaitError
 from freegait.metrics import METRIC_KEYS
-from freegait.sweep.engines import ENGINES, default_workers, make_engine, process_pool
-from freegait.sweep.grid import Episode, build_scenario, build_scenarios, expand
+from freegait.progress import progress_bar
+from freegait.sweep.engines import ENGINES, default_workers, make_engine
+from freegait.sweep.grid import Episode, build_scenario, check_axes, expand, iter_episodes
 from freegait.sweep.spec import SweepError, SweepSpec, format_value, load_sweep, sweep_from_dict
 from freegait.sweep.store import (
     EPISODES_FILE,
-    META_FILE,
     RESULTS_FILE,
     SweepStore,
     decode_number,
-    read_jsonl,
 )
 from freegait.sweep.summary import summarize, summary_markdown
 
@@ -48,10 +47,6 @@ __all__ = [
     "run_sweep",
     "sweep_from_dict",
 ]
-
-#: Grids up to this many points are checked in this process; larger ones by worker processes.
-CHECK_IN_PROCESS = 1000
-
 
 class SweepInterruptedError(FreegaitError):
     """The sweep was stopped (Ctrl-C) before every episode ran; the finished ones are kept."""
@@ -137,43 +132,28 @@ def results_table(
 
 
 # ---- running ------------------------------------------------------------------------------
-def _bar(total: int, initial: int, desc: str, enabled: bool, unit: str) -> Any:
-    from tqdm import tqdm
+def _tasks(
+    spec: SweepSpec,
+    store: SweepStore,
+    running: dict[str, Episode],
+    on_record: Callable[[dict[str, Any]], None],
+) -> Iterator[tuple[str, Any]]:
+    """``(id, scenario)`` of the episodes not yet in ``store``, built one at a time.
 
-    return tqdm(total=total, initial=initial, desc=desc, unit=unit, file=sys.stderr,
-                disable=not enabled, dynamic_ncols=True, leave=False)
-
-
-def _done_ids(spec: SweepSpec, out: Path) -> set[str]:
-    """Ids already finished in ``out`` (read-only peek, before the directory is locked)."""
-    try:
-        import json
-
-        meta = json.loads((out / META_FILE).read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return set()
-    if meta.get("sweep_hash") != spec.sweep_hash:
-        return set()
-    return set(read_jsonl(out / EPISODES_FILE))
-
-
-def _check(
-    spec: SweepSpec, episodes: list[Episode], workers: int, progress: bool
-) -> dict[str, Any]:
-    """Every episode's scenario, validated (the first bad grid point raises)."""
-    if not episodes:
-        return {}
-    bar = _bar(len(episodes), 0, "checking", progress and len(episodes) > 200,
-               "episode")
-    try:
-        if workers > 1 and len(episodes) > CHECK_IN_PROCESS:
-            with process_pool(workers) as pool:
-                scenarios = build_scenarios(spec, episodes, mapper=pool.map, on_done=bar.update)
-        else:
-            scenarios = build_scenarios(spec, episodes, on_done=bar.update)
-    finally:
-        bar.close()
-    return {e.id: s for e, s in zip(episodes, scenarios, strict=True)}
+    A point whose axis values are each valid but not together (checked by building its
+    scenario here) is recorded as an error without running.
+    """
+    for e in iter_episodes(spec):
+        if e.id in store.records:
+            continue
+        running[e.id] = e
+        try:
+            scenario = build_scenario(spec, e)
+        except SweepError as exc:
+            on_record({"id": e.id, "metrics": None, "error": f"SweepError: {exc}",
+                       "wall_time_s": 0.0})
+            continue
+        yield e.id, scenario
 
 
 def run_sweep(
@@ -188,12 +168,13 @@ def run_sweep(
 ) -> SweepOutcome:
     """Run the episodes of ``spec`` not yet in ``out``, then write results and summaries.
 
-    Every grid point's scenario is built and validated before anything runs or anything is
-    written. Finished episodes are appended to ``out/episodes.jsonl`` as they end; the
+    Every value of every axis is validated (:func:`~freegait.sweep.grid.check_axes`) before
+    anything runs or anything is written; each episode's scenario is then built just before
+    it runs. Finished episodes are appended to ``out/episodes.jsonl`` as they end; the
     outputs are written from it once all are done. Running again resumes.
 
     Raises:
-        SweepError / ConfigError: a bad sweep, a bad grid point, an option or a directory
+        SweepError / ConfigError: a bad sweep, a bad axis value, an option or a directory
             that belongs to another sweep (without ``force``).
         SweepInterruptedError: on Ctrl-C (the finished episodes are kept).
     """
@@ -201,38 +182,34 @@ def run_sweep(
     out = Path(out)
     workers = default_workers() if workers is None else workers
     runner = make_engine(engine, workers, address)
-    episodes = expand(spec)
-    peek = _done_ids(spec, out)
-    scenarios = _check(spec, [e for e in episodes if e.id not in peek], workers, progress)
-
+    check_axes(spec)
+    total = spec.n_episodes
     with SweepStore(out) as store:
         store.adopt(spec, force=force)
-        todo = [e for e in episodes if e.id not in store.records]
-        for e in todo:
-            if e.id not in scenarios:  # vanished from the store since the peek
-                scenarios[e.id] = build_scenario(spec, e)
-        by_id = {e.id: e for e in episodes}
-        bar = _bar(len(episodes), len(episodes) - len(todo), f"sweep {spec.name}", progress,
-                   "episode")
+        before = len(store.records)
+        bar = progress_bar(total, f"sweep {spec.name}", "episode", initial=before,
+                           enabled=progress)
+        running: dict[str, Episode] = {}
 
         def on_record(record: dict[str, Any]) -> None:
-            e = by_id[record["id"]]
+            e = running.pop(record["id"])
             store.append({"id": e.id, "point": e.labels(spec.axes), **{
                 k: v for k, v in record.items() if k != "id"}})
             bar.update(1)
 
         try:
-            runner.run([(e.id, scenarios[e.id]) for e in todo], on_record)
+            if before < total:
+                runner.run(_tasks(spec, store, running, on_record), on_record)
         except KeyboardInterrupt:
-            done = sum(1 for e in episodes if e.id in store.records)
-            raise SweepInterruptedError(done, len(episodes), out) from None
+            raise SweepInterruptedError(len(store.records), total, out) from None
         finally:
             bar.close()
+        episodes = expand(spec)
         records = store.records
         files = _write_outputs(spec, store, episodes, records)
     summary = files.pop("__summary__")
     errors = sum(1 for e in episodes if records[e.id].get("error"))
-    return SweepOutcome(out=out, total=len(episodes), ran=len(todo), errors=errors,
+    return SweepOutcome(out=out, total=total, ran=len(records) - before, errors=errors,
                         elapsed_s=time.perf_counter() - start, summary=summary,
                         files=files, engine=runner.describe())
 

@@ -14,7 +14,7 @@ import os
 import signal
 import time
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
 from freegait.errors import ConfigError, FreegaitError
@@ -22,6 +22,8 @@ from freegait.errors import ConfigError, FreegaitError
 ENGINES = ("local", "ray")
 #: Times a local pool whose worker died is restarted before the sweep gives up.
 POOL_RESTARTS = 3
+#: Episodes handed out per worker at a time (the rest are built only as workers free up).
+IN_FLIGHT_PER_WORKER = 2
 
 Task = tuple[str, Any]
 Record = dict[str, Any]
@@ -91,35 +93,58 @@ class LocalEngine:
             return "local engine, in-process"
         return f"local engine, {self.workers} worker processes"
 
-    def run(self, tasks: Sequence[Task], on_record: Callable[[Record], None]) -> None:
-        if self.workers == 1 or len(tasks) <= 1:
-            for task in tasks:
+    def run(self, tasks: Iterable[Task], on_record: Callable[[Record], None]) -> None:
+        """Run ``tasks`` (taken from the iterable only as workers free up)."""
+        it = iter(tasks)
+        if self.workers == 1:
+            for task in it:
                 on_record(run_task(task))
             return
-        remaining = {t[0]: t for t in tasks}
+        pending: dict[str, Task] = {}  # submitted, not yet recorded (resubmitted on restart)
         restarts = 0
-        while remaining:
-            pool = process_pool(min(self.workers, len(remaining)))
+        while True:
+            pool = process_pool(self.workers)
             try:
-                futures = [pool.submit(run_task, t) for t in remaining.values()]
-                for fut in cf.as_completed(futures):
-                    record = fut.result()
-                    remaining.pop(record["id"], None)
-                    on_record(record)
+                self._drain(pool, it, pending, on_record)
+                return
             except cf.process.BrokenProcessPool:
                 restarts += 1
                 if restarts > POOL_RESTARTS:
                     raise FreegaitError(
-                        f"worker processes died {restarts} times; {len(remaining)} episodes "
-                        "not run (the finished ones are saved: run the same command again to "
-                        "resume)"
+                        f"worker processes died {restarts} times; the finished episodes are "
+                        "saved: run the same command again to resume the rest"
                     ) from None
-                continue
             except BaseException:
                 _kill_pool(pool)
                 raise
             finally:
                 pool.shutdown(wait=True, cancel_futures=True)
+
+    def _drain(
+        self,
+        pool: cf.ProcessPoolExecutor,
+        it: Iterator[Task],
+        pending: dict[str, Task],
+        on_record: Callable[[Record], None],
+    ) -> None:
+        futures = {pool.submit(run_task, t) for t in pending.values()}
+        limit = IN_FLIGHT_PER_WORKER * self.workers
+        exhausted = False
+        while True:
+            while not exhausted and len(futures) < limit:
+                task = next(it, None)
+                if task is None:
+                    exhausted = True
+                    break
+                pending[task[0]] = task
+                futures.add(pool.submit(run_task, task))
+            if not futures:
+                return
+            done, futures = cf.wait(futures, return_when=cf.FIRST_COMPLETED)
+            for fut in done:
+                record = fut.result()
+                pending.pop(record["id"], None)
+                on_record(record)
 
 
 class RayEngine:
@@ -146,9 +171,7 @@ class RayEngine:
             ) from None
         return ray
 
-    def run(self, tasks: Sequence[Task], on_record: Callable[[Record], None]) -> None:
-        if not tasks:
-            return
+    def run(self, tasks: Iterable[Task], on_record: Callable[[Record], None]) -> None:
         ray = self._import_ray()
         kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
                                   "logging_level": "ERROR", "configure_logging": True}
@@ -160,10 +183,20 @@ class RayEngine:
         except ConnectionError as exc:
             raise ConfigError("--address", f"cannot connect to Ray at {self.address}: {exc}")\
                 from None
+        pending: list[Any] = []
         try:
             remote = ray.remote(num_cpus=1, max_retries=POOL_RESTARTS)(run_task)
-            pending = [remote.remote(t) for t in tasks]
-            while pending:
+            it = iter(tasks)
+            exhausted = False
+            while True:
+                while not exhausted and len(pending) < IN_FLIGHT_PER_WORKER * self.workers:
+                    task = next(it, None)
+                    if task is None:
+                        exhausted = True
+                        break
+                    pending.append(remote.remote(task))
+                if not pending:
+                    return
                 done, pending = ray.wait(pending, num_returns=1)
                 for ref in done:
                     try:
@@ -175,7 +208,7 @@ class RayEngine:
                         ) from None
                     on_record(record)
         except BaseException:
-            for ref in locals().get("pending", []):
+            for ref in pending:
                 with contextlib.suppress(Exception):
                     ray.cancel(ref, force=True)
             raise

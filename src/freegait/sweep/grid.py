@@ -3,17 +3,28 @@
 from __future__ import annotations
 
 import copy
+import hashlib
 import itertools
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from freegait.errors import ConfigError
-from freegait.sweep.axes import Axis, SweepError, format_value, is_scalar, short_hash
+from freegait.sweep.axes import (
+    Axis,
+    SweepError,
+    canonical_json,
+    format_value,
+    is_scalar,
+    short_hash,
+)
 from freegait.sweep.spec import SweepSpec
 
+#: Hex digits of an episode id.
+ID_LENGTH = 16
 
-@dataclass(frozen=True)
+
+@dataclass(frozen=True, slots=True)
 class Episode:
     """One point of the grid.
 
@@ -38,17 +49,29 @@ class Episode:
 
 def episode_id(spec: SweepSpec, values: Iterable[Any]) -> str:
     point = [[a.name, v] for a, v in zip(spec.axes, values, strict=True)]
-    return short_hash({"base": spec.base, "point": point})
+    return short_hash({"base": spec.base, "point": point}, ID_LENGTH)
+
+
+def iter_episodes(spec: SweepSpec) -> Iterator[Episode]:
+    """Every episode of the sweep, in grid order, made as they are asked for.
+
+    The ids are :func:`episode_id`'s, with the base hashed once: the canonical JSON of
+    ``{"base": ..., "point": ...}`` is the base's text followed by the point's (keys sorted),
+    so only the point is hashed per episode.
+    """
+    prefix = hashlib.sha256(('{"base":' + canonical_json(spec.base) + ',"point":').encode())
+    texts = [[canonical_json([a.name, value]) for value in a.values] for a in spec.axes]
+    ranges = [range(len(a.values)) for a in spec.axes]
+    for index, choice in enumerate(itertools.product(*ranges)):
+        h = prefix.copy()
+        h.update(("[" + ",".join(t[i] for t, i in zip(texts, choice, strict=True)) + "]}")
+                 .encode())
+        yield Episode(index=index, id=h.hexdigest()[:ID_LENGTH], choice=choice)
 
 
 def expand(spec: SweepSpec) -> list[Episode]:
     """Every episode of the sweep, in grid order."""
-    ranges = [range(len(a.values)) for a in spec.axes]
-    out = []
-    for index, choice in enumerate(itertools.product(*ranges)):
-        values = [a.values[i] for a, i in zip(spec.axes, choice, strict=True)]
-        out.append(Episode(index=index, id=episode_id(spec, values), choice=tuple(choice)))
-    return out
+    return list(iter_episodes(spec))
 
 
 def _describe(path: tuple[str | int, ...], upto: int) -> str:
@@ -206,3 +229,35 @@ def build_scenarios(
         if on_done is not None:
             on_done(len(built))
     return out
+
+
+def axis_probes(spec: SweepSpec) -> list[Episode]:
+    """One grid point per value of each axis, the other axes at their first value, in grid
+    order: what :func:`check_axes` builds (the sum, not the product, of the axis lengths)."""
+    choices: set[tuple[int, ...]] = set()
+    for k, axis in enumerate(spec.axes):
+        for i in range(len(axis.values)):
+            choices.add(tuple(i if j == k else 0 for j in range(len(spec.axes))))
+    sizes = [len(a.values) for a in spec.axes]
+
+    def index(choice: tuple[int, ...]) -> int:
+        out = 0
+        for i, n in zip(choice, sizes, strict=True):
+            out = out * n + i
+        return out
+
+    probes = []
+    for choice in sorted(choices, key=index):
+        values = [a.values[i] for a, i in zip(spec.axes, choice, strict=True)]
+        probes.append(Episode(index=index(choice), id=episode_id(spec, values), choice=choice))
+    return probes
+
+
+def check_axes(spec: SweepSpec) -> None:
+    """Validate every value of every axis as a scenario field, before anything runs.
+
+    Raises:
+        SweepError: for the first bad probe of :func:`axis_probes`, named after its axis.
+    """
+    for probe in axis_probes(spec):
+        build_scenario(spec, probe)
