@@ -12,11 +12,12 @@ import numpy as np
 import pytest
 
 from freegait import cli
+from freegait.episode_outputs import OUTPUT_FILES, write_outputs
 from freegait.errors import ConfigError
 from freegait.log import EpisodeLog
 from freegait.metrics import METRIC_KEYS
 from freegait.progress import PlainProgress, progress_bar
-from freegait.run import OUTPUT_FILES, run_episode, write_outputs
+from freegait.run import run_episode
 from freegait.scenario import load_scenario
 
 SHORT = """
@@ -134,11 +135,126 @@ def test_check_and_robots(short_file: Path, capsys: pytest.CaptureFixture[str]) 
         assert name in listing
 
 
-def test_example_scenarios_check(capsys: pytest.CaptureFixture[str]) -> None:
+def test_every_example_file_checks_as_its_kind(capsys: pytest.CaptureFixture[str]) -> None:
     examples = Path(__file__).resolve().parents[1] / "examples"
-    for path in examples.glob("*.toml"):
-        if "[[commands]]" in path.read_text():
-            assert cli.main(["check", str(path)]) == 0, path
+    kinds = {}
+    for path in sorted(examples.glob("*.toml")):
+        assert cli.main(["check", str(path)]) == 0, (path, capsys.readouterr().err)
+        out = capsys.readouterr().out
+        assert out.startswith(f"freegait: {path}: ok (")
+        kinds[path.name] = out.split("ok (", 1)[1].split(" ", 1)[0]
+    assert kinds["hexapod.toml"] == "robot" and kinds["custom_robot.toml"] == "hexapod,"
+    assert kinds["sweep_density.toml"] == "sweep"
+    assert kinds["straight.toml"] not in ("robot", "sweep")  # a scenario: "<robot>, n legs"
+
+
+def test_check_reports_a_bad_robot_or_sweep_file_by_field(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    robot = tmp_path / "robot.toml"
+    robot.write_text('name = "r"\n[body]\nmass = -1\n[[legs]]\nname = "a"\n')
+    assert cli.main(["check", str(robot)]) == 2
+    assert _one_error_line(capsys.readouterr().err).startswith("freegait: error: robot.")
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text('[base]\n[[base.commands]]\nt = 0\nradius = inf\n'
+                     '[axes]\n"terrain.densty" = [0.1]\n')
+    assert cli.main(["check", str(sweep)]) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert line.startswith("freegait: error: axes.terrain.densty: 0.1: unknown field")
+
+
+def _no_simulation(*args: object, **kw: object) -> None:
+    raise AssertionError("simulated although --out is unusable")
+
+
+@pytest.mark.parametrize("where", ["file", "under_file", "proc"])
+def test_unusable_out_is_refused_before_simulating(
+    where: str, short_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import freegait.run
+
+    monkeypatch.setattr(freegait.run, "run_episode", _no_simulation)
+    a_file = tmp_path / "taken"
+    a_file.write_text("x")
+    out = {"file": a_file, "under_file": a_file / "sub", "proc": Path("/proc/freegait")}[where]
+    assert cli.main(["run", str(short_file), "--out", str(out)]) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert line.startswith("freegait: error: --out: ")
+    assert a_file.read_text() == "x"
+
+
+def test_unwritable_out_is_refused_before_simulating(
+    short_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import freegait.outputs
+    import freegait.run
+
+    def denied(target: Path) -> Path:
+        raise PermissionError(13, "Permission denied")
+
+    monkeypatch.setattr(freegait.run, "run_episode", _no_simulation)
+    monkeypatch.setattr(freegait.outputs, "temp_beside", denied)
+    out = tmp_path / "new" / "out"
+    assert cli.main(["run", str(short_file), "--out", str(out)]) == 2
+    line = _one_error_line(capsys.readouterr().err)
+    assert line == f"freegait: error: --out: cannot write into {out}: Permission denied"
+    assert not (tmp_path / "new").exists()  # the directories made for the probe are gone
+
+
+def test_ctrl_c_during_run_exits_130_with_one_line(
+    short_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import freegait.run
+
+    def interrupted(*args: object, **kw: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(freegait.run, "run_episode", interrupted)
+    out = tmp_path / "out"
+    assert cli.main(["run", str(short_file), "--out", str(out)]) == 130
+    assert "interrupted" in _one_error_line(capsys.readouterr().err)
+    assert not out.exists() or not list(out.iterdir())
+
+
+def test_an_interrupted_result_is_written_with_its_flag(tmp_path: Path) -> None:
+    import types
+
+    result = run_episode(load_scenario(SHORT), progress=False)
+    partial = types.SimpleNamespace(**vars(result), interrupted=True)
+    files = write_outputs(partial, tmp_path / "out")
+    metrics = json.loads(files["metrics.json"].read_text())
+    assert metrics["interrupted"] is True
+    assert "interrupted" not in json.loads(write_outputs(result, tmp_path / "o2")["metrics.json"]
+                                           .read_text())
+
+
+def test_outputs_rerun_from_any_directory_with_their_robot_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    (tmp_path / "robots").mkdir()
+    (tmp_path / "robots" / "mine.toml").write_text((examples / "hexapod.toml").read_text())
+    text = ('# my scenario\nduration = 1.0\n[robot]\nmodel = "robots/mine.toml"  # relative\n'
+            "[[commands]]\nt = 0.0\nradius = inf\n")
+    (tmp_path / "s.toml").write_text(text)
+    out = tmp_path / "out"
+    assert cli.main(["run", str(tmp_path / "s.toml"), "--out", str(out), "--quiet"]) == 0
+    copied = (out / "scenario.toml").read_text()
+    assert "# my scenario" in copied and 'model = "robot.toml"' in copied
+    assert (out / "robot.toml").read_text() == (tmp_path / "robots" / "mine.toml").read_text()
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    (tmp_path / "robots" / "mine.toml").unlink()  # the original is gone: the copy is used
+    assert cli.main(["run", str(out / "scenario.toml"), "--out", "again", "--quiet"]) == 0
+    first = json.loads((out / "metrics.json").read_text())
+    second = json.loads((elsewhere / "again" / "metrics.json").read_text())
+    first.pop("wall_time_s")
+    second.pop("wall_time_s")
+    assert first == second
 
 
 def test_demo_kinematic(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from freegait.interface import Observation
+from freegait.outputs import to_json, write_atomic
 
 #: Phases of a control tick, timed separately.
 PHASES = ("observe", "control", "apply", "step", "truth")
@@ -338,9 +339,7 @@ def bench_command(json_path: str | None, quick: bool, quiet: bool = False) -> in
     if json_path is not None:
         path = Path(json_path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.partial")
-        tmp.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
-        os.replace(tmp, path)
+        write_atomic(path, to_json(doc))
     return 0
 
 

@@ -14,7 +14,6 @@ temporary name and renamed into place, so a reader never sees half a page.
 from __future__ import annotations
 
 import base64
-import contextlib
 import html
 import json
 import math
@@ -25,6 +24,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from freegait.outputs import json_safe, to_json, write_atomic
 from freegait.sim.mujoco_options import MujocoOptions
 
 #: The report's file name inside the output directory.
@@ -83,12 +83,6 @@ def png_size(data: bytes) -> tuple[int, int]:
     return int(width), int(height)
 
 
-def _json_safe(value: Any) -> Any:
-    from freegait.run import _json_safe as safe
-
-    return safe(value)
-
-
 def _format_value(value: Any) -> str:
     if isinstance(value, bool):
         return "yes" if value else "no"
@@ -131,7 +125,7 @@ class _Sources:
             self.terrain = None
             self.files_dir = src
         else:
-            self.metrics = _json_safe(dict(source.metrics))
+            self.metrics = json_safe(dict(source.metrics))
             self.scenario = source.scenario
             self.scenario_text = self.scenario.source if self.scenario is not None else None
             self.log = source.log
@@ -177,7 +171,7 @@ def _summary_rows(src: _Sources) -> list[tuple[str, str]]:
         rows.append(("robot", text))
     terrain = meta.get("terrain")
     if terrain is not None:
-        rows.append(("terrain", json.dumps(_json_safe(terrain))))
+        rows.append(("terrain", to_json(terrain, indent=None)))
     sim = meta.get("sim")
     if sim is not None:
         text = str(sim)
@@ -188,7 +182,7 @@ def _summary_rows(src: _Sources) -> list[tuple[str, str]]:
             text += f", physics step {float(opts['physics_dt']) * 1000:g} ms"
             extra = {k: v for k, v in opts.items() if k != "physics_dt" and v != defaults[k]}
             if extra:
-                text += f", options {json.dumps(_json_safe(extra))}"
+                text += f", options {to_json(extra, indent=None)}"
         rows.append(("simulator", text))
     if meta.get("seed") is not None:
         rows.append(("seed", str(meta["seed"])))
@@ -296,7 +290,7 @@ def render_report(source: Any, out_dir: str | os.PathLike[str]) -> str:
     parts.append('<table id="metrics-table"><tr><th>metric</th><th>value</th><th>unit</th>'
                  "<th>meaning</th></tr>")
     for key, value in m.items():
-        raw = esc(json.dumps(value), quote=True)
+        raw = esc(to_json(value, indent=None), quote=True)
         parts.append(
             f'<tr data-key="{esc(key)}"><td><code>{esc(key)}</code></td>'
             f'<td class="value" data-value="{raw}">{_format_value(value)}</td>'
@@ -331,19 +325,7 @@ def write_report(source: Any, out_dir: str | os.PathLike[str] | None = None) -> 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     text = render_report(source, out)
-    fd, tmp = tempfile.mkstemp(dir=out, prefix=".report-", suffix=".partial.html")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)
-        os.replace(tmp, out / REPORT_NAME)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    return out / REPORT_NAME
+    return write_atomic(out / REPORT_NAME, text)
 
 
 __all__ = ["PLOTS", "REPORT_NAME", "metric_unit", "png_size", "render_report", "write_report"]

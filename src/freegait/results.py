@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import datetime as _dt
 import math
-import os
 import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -19,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from freegait.errors import ConfigError
+from freegait.outputs import write_atomic
 
 GAITS = ("free", "tripod", "ripple", "wave")
 DENSITIES = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)
@@ -635,7 +635,4 @@ def write_results(
         _log(f"{name} ...")
         lines += section()
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.partial")
-    tmp.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    os.replace(tmp, out)
-    return out
+    return write_atomic(out, "\n".join(lines) + "\n")

@@ -7,19 +7,13 @@ the ground truth is logged (for metrics and plots only; the controller never see
 
 from __future__ import annotations
 
-import contextlib
-import json
-import math
-import os
-import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from freegait.episode_outputs import write_outputs
 from freegait.errors import ConfigError
 from freegait.geometry import matrix_to_rpy
 from freegait.interface import Observation
@@ -32,20 +26,6 @@ from freegait.scenario import Scenario
 PROGRESS_AFTER_S = 3.0
 #: Ticks timed before deciding whether to show the progress bar.
 PROGRESS_PROBE_TICKS = 100
-
-#: Files :func:`write_outputs` writes into the output directory.
-OUTPUT_FILES = ("metrics.json", "log.npz", "gait.png", "trajectory.png", "margin.png",
-                "scenario.toml")
-
-
-def _file_mode() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return 0o666 & ~mask
-
-
-_FILE_MODE = _file_mode()
-
 
 @dataclass(frozen=True)
 class EpisodeResult:
@@ -233,66 +213,3 @@ def _meta(
         "initial_body_xyz": [float(v) for v in truth0.body_to_world[:3, 3]],
         "initial_body_rpy": [float(v) for v in matrix_to_rpy(truth0.body_to_world[:3, :3])],
     }
-
-
-def _json_safe(value: Any) -> Any:
-    """Infinite radii etc. as the strings "inf"/"-inf": valid JSON for every reader."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    if isinstance(value, np.generic):
-        return _json_safe(value.item())
-    return value
-
-
-def write_outputs(result: EpisodeResult, out_dir: str | Path) -> dict[str, Path]:
-    """Write metrics, log, plots and the scenario source into ``out_dir``.
-
-    Every file is first written under a temporary name in ``out_dir`` and all are renamed
-    into place only once all of them were written, so an interrupted run never leaves
-    half-written files under the final names.
-
-    Returns:
-        The written files, by name.
-    """
-    from freegait import plots
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    log, scenario = result.log, result.scenario
-    schedule = scenario.schedule if scenario is not None else None
-    pending: dict[str, Path] = {}
-
-    def temp(name: str) -> Path:
-        stem, dot, ext = name.rpartition(".")
-        fd, path = tempfile.mkstemp(dir=out, prefix=f".{stem}-", suffix=f".partial{dot}{ext}")
-        os.close(fd)
-        os.chmod(path, _FILE_MODE)  # mkstemp makes 0600; outputs are ordinary files
-        pending[name] = Path(path)
-        return Path(path)
-
-    try:
-        temp("metrics.json").write_text(
-            json.dumps(_json_safe(result.metrics), indent=2) + "\n", encoding="utf-8"
-        )
-        log.save(temp("log.npz"))
-        plots.gait_diagram(log, temp("gait.png"))
-        if schedule is not None:
-            plots.trajectory_plot(log, schedule, temp("trajectory.png"), result.terrain)
-        plots.margin_plot(log, temp("margin.png"))
-        if scenario is not None:
-            # The text that was parsed, not the file as it may be now.
-            temp("scenario.toml").write_text(scenario.source, encoding="utf-8")
-    except BaseException:
-        for path in pending.values():
-            with contextlib.suppress(OSError):
-                path.unlink()
-        raise
-    final: dict[str, Path] = {}
-    for name, path in pending.items():
-        os.replace(path, out / name)
-        final[name] = out / name
-    return final

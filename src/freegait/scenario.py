@@ -130,6 +130,18 @@ class Scenario:
         """The robot model (built-in or loaded from its file)."""
         return resolve_robot(self.robot_model, self.base_dir)
 
+    def robot_file(self) -> Path | None:
+        """The robot file the scenario names (resolved against ``base_dir``), or None for a
+        built-in robot."""
+        from freegait.robot import BUILTIN_ROBOTS
+
+        if self.robot_model in BUILTIN_ROBOTS:
+            return None
+        path = Path(self.robot_model).expanduser()
+        if not path.is_absolute() and self.base_dir is not None:
+            path = Path(self.base_dir) / path
+        return path
+
     def build_terrain(self) -> Any:
         """The terrain (a ``freegait.terrain.Terrain``)."""
         from freegait.terrain import make_terrain

@@ -25,7 +25,6 @@ if not os.environ.get("DISPLAY"):
 
 import contextlib
 import math
-import tempfile
 from collections.abc import Generator
 from pathlib import Path
 from types import TracebackType
@@ -36,6 +35,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from freegait.errors import ConfigError, SimulationError
+from freegait.outputs import temp_beside
 from freegait.sim.mujoco_model import VISUAL_FAR, VISUAL_NEAR, place_visual_patch, visual_terrain
 from freegait.sim.mujoco_sim import MujocoSimulator
 from freegait.stability import convex_hull
@@ -292,10 +292,7 @@ class VideoRecorder:
         if self._writer is None:
             import imageio_ffmpeg
 
-            fd, name = tempfile.mkstemp(dir=self.out_dir, prefix=f".{self.video_path.stem}-",
-                                        suffix=".partial.mp4")
-            os.close(fd)
-            self._tmp_video = Path(name)
+            self._tmp_video = temp_beside(self.video_path)
             self._writer = imageio_ffmpeg.write_frames(
                 str(self._tmp_video), (self.width, self.height), fps=self.fps,
                 codec="libx264", pix_fmt_in="rgb24", pix_fmt_out="yuv420p",
@@ -325,7 +322,6 @@ class VideoRecorder:
             self._writer.close()
             self._writer = None
             assert self._tmp_video is not None
-            os.chmod(self._tmp_video, 0o644)  # mkstemp creates 0600
             os.replace(self._tmp_video, self.video_path)
             self._tmp_video = None
             self._save_poster(self._poster)
@@ -341,12 +337,9 @@ class VideoRecorder:
     def _save_poster(self, frame: NDArray[np.uint8]) -> None:
         from matplotlib import image as mpimg
 
-        fd, name = tempfile.mkstemp(dir=self.out_dir, prefix=f".{self.poster_path.stem}-",
-                                    suffix=".partial.png")
-        os.close(fd)
+        name = temp_beside(self.poster_path)
         try:
             mpimg.imsave(name, frame, format="png")
-            os.chmod(name, 0o644)
             os.replace(name, self.poster_path)
         except BaseException:
             with contextlib.suppress(OSError):

@@ -6,8 +6,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from freegait.cli._common import EXIT_OK, load
+from freegait.cli._common import EXIT_INTERRUPTED, EXIT_OK, error, load
 from freegait.errors import ConfigError
+from freegait.outputs import check_output_dir
 
 
 def register(sub: Any) -> None:
@@ -47,18 +48,34 @@ def format_summary(result: Any, source: str, files: dict[str, Path] | None) -> s
 
 
 def run_and_report(scenario: Any, out: str, *, video: bool, quiet: bool, source: str) -> int:
-    """Run ``scenario`` into ``out``, add the report, print the summary unless ``quiet``."""
+    """Run ``scenario`` into ``out``, add the report, print the summary unless ``quiet``.
+
+    ``out`` is checked first (a file, an unwritable place or a pseudo file system is refused
+    before simulating). Ctrl-C: an episode that comes back flagged ``interrupted`` keeps its
+    outputs (``"interrupted": true`` in metrics.json) and exits 130; one that raises
+    writes nothing.
+    """
     from freegait.report import REPORT_NAME, write_report
     from freegait.run import run_episode
 
-    result = run_episode(scenario, progress=False if quiet else None, out_dir=out, video=video)
+    check_output_dir(out)
+    try:
+        result = run_episode(scenario, progress=False if quiet else None, out_dir=out,
+                             video=video)
+    except KeyboardInterrupt:
+        error("interrupted; no outputs were written")
+        return EXIT_INTERRUPTED
     files = dict(result.files or {})
     for extra in ("video.mp4", "poster.png"):
         if video and (Path(out) / extra).is_file():
             files[extra] = Path(out) / extra
     files[REPORT_NAME] = write_report(result, out)
+    interrupted = bool(getattr(result, "interrupted", False))
     if not quiet:
         print(format_summary(result, source, files))
+    if interrupted:
+        error(f"interrupted; what was simulated is in {out}/")
+        return EXIT_INTERRUPTED
     return EXIT_OK
 
 

@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 from typing import Any
+
+from freegait.cli._common import EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK
 
 
 def register(sub: Any) -> None:
@@ -22,8 +26,35 @@ def register(sub: Any) -> None:
     p.set_defaults(handler=handle)
 
 
-def handle(args: argparse.Namespace) -> int:
-    from freegait.sweep import sweep_command
+def format_outcome(outcome: Any, spec: Any) -> str:
+    """The summary printed after a sweep."""
+    s = outcome.summary
+    done_before = outcome.total - outcome.ran
+    lines = [
+        f"freegait: sweep {spec.name}: {outcome.total} episodes ({outcome.ran} run now"
+        + (f", {done_before} already done" if done_before else "")
+        + f") in {outcome.elapsed_s:.1f} s, {outcome.engine}"
+    ]
+    rate = s["successes"] / s["episodes"] if s["episodes"] else 0.0
+    lines.append(f"  success {s['successes']}/{s['episodes']} ({rate:.2f}; "
+                 f"{spec.success.describe()}) over {len(s['cells'])} cells")
+    if outcome.errors:
+        lines.append(f"  {outcome.errors} episodes failed with an error (see the error column)")
+    lines.append(f"  outputs in {outcome.out}/: {', '.join(sorted(outcome.files))}")
+    return "\n".join(lines)
 
-    code: int = sweep_command(args)
-    return code
+
+def handle(args: argparse.Namespace) -> int:
+    """Run the sweep; bad input raises ConfigError (exit 2), Ctrl-C keeps what finished."""
+    from freegait.sweep import SweepInterruptedError, load_sweep, run_sweep
+
+    spec = load_sweep(Path(args.sweep))
+    try:
+        outcome = run_sweep(spec, args.out, engine=args.engine, workers=args.workers,
+                            address=args.address, force=args.force, progress=not args.quiet)
+    except SweepInterruptedError as exc:
+        print(f"freegait: {exc}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if not args.quiet:
+        print(format_outcome(outcome, spec))
+    return EXIT_FAILURE if outcome.errors else EXIT_OK

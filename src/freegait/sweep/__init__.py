@@ -1,9 +1,9 @@
 """Sweeps: parameter studies over a base scenario, run in parallel, resumable.
 
-``freegait sweep SWEEP.toml --out DIR [--workers N] [--engine local|ray] [--address ADDR]``
-runs every episode of the grid (the Cartesian product of the axes) and writes
-``DIR/results.csv``, ``DIR/summary.md``, ``DIR/summary.json`` and ``DIR/*.png``. The format,
-engines, outputs and statistics are described in ``docs/sweeps.md``.
+``freegait sweep SWEEP.toml --out DIR`` (:mod:`freegait.cli.sweep`) runs every episode of
+the grid (the Cartesian product of the axes) and writes ``DIR/results.csv``,
+``DIR/summary.md``, ``DIR/summary.json`` and ``DIR/*.png``. The format, engines, outputs
+and statistics are described in ``docs/sweeps.md``.
 
 Python API::
 
@@ -14,8 +14,6 @@ Python API::
 
 from __future__ import annotations
 
-import math
-import sys
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
@@ -24,6 +22,7 @@ from typing import Any
 
 from freegait.errors import FreegaitError
 from freegait.metrics import METRIC_KEYS
+from freegait.outputs import decode_number, to_json
 from freegait.progress import progress_bar
 from freegait.sweep.engines import ENGINES, default_workers, make_engine
 from freegait.sweep.grid import Episode, build_scenario, check_axes, expand, iter_episodes
@@ -32,7 +31,6 @@ from freegait.sweep.store import (
     EPISODES_FILE,
     RESULTS_FILE,
     SweepStore,
-    decode_number,
 )
 from freegait.sweep.summary import summarize, summary_markdown
 
@@ -217,59 +215,14 @@ def run_sweep(
 def _write_outputs(
     spec: SweepSpec, store: SweepStore, episodes: list[Episode], records: Mapping[str, Any]
 ) -> dict[str, Any]:
-    import json
-
     from freegait.sweep.plots import plot_summary
-    from freegait.sweep.store import encode
 
     header, rows = results_table(spec, episodes, records)
     files: dict[str, Any] = {RESULTS_FILE: store.write_csv(RESULTS_FILE, header, rows)}
     summary = summarize(spec, episodes, records)
-    text = json.dumps(encode(_finite_or_none(summary)), indent=2, allow_nan=False) + "\n"
-    files["summary.json"] = store.write_text("summary.json", text)
+    files["summary.json"] = store.write_text("summary.json", to_json(summary))
     files["summary.md"] = store.write_text("summary.md", summary_markdown(summary))
     for path in plot_summary(summary, store.dir):
         files[path.name] = path
     files["__summary__"] = summary
     return files
-
-
-def _finite_or_none(value: Any) -> Any:
-    """NaN -> None (JSON has no NaN); infinities are encoded as strings afterwards."""
-    if isinstance(value, float) and math.isnan(value):
-        return None
-    if isinstance(value, Mapping):
-        return {k: _finite_or_none(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_finite_or_none(v) for v in value]
-    return value
-
-
-# ---- command line -------------------------------------------------------------------------
-def sweep_command(args: Any) -> int:
-    """``freegait sweep``: returns the exit code (bad input raises ConfigError: exit 2)."""
-    spec = load_sweep(Path(args.sweep))
-    quiet = bool(getattr(args, "quiet", False))
-    try:
-        outcome = run_sweep(
-            spec, args.out, engine=args.engine, workers=args.workers, address=args.address,
-            force=bool(getattr(args, "force", False)), progress=not quiet,
-        )
-    except SweepInterruptedError as exc:
-        print(f"freegait: {exc}", file=sys.stderr)
-        return 130
-    if not quiet:
-        s = outcome.summary
-        done_before = outcome.total - outcome.ran
-        print(
-            f"freegait: sweep {spec.name}: {outcome.total} episodes ({outcome.ran} run now"
-            + (f", {done_before} already done" if done_before else "")
-            + f") in {outcome.elapsed_s:.1f} s, {outcome.engine}"
-        )
-        rate = s["successes"] / s["episodes"] if s["episodes"] else 0.0
-        print(f"  success {s['successes']}/{s['episodes']} ({rate:.2f}; "
-              f"{spec.success.describe()}) over {len(s['cells'])} cells")
-        if outcome.errors:
-            print(f"  {outcome.errors} episodes failed with an error (see the error column)")
-        print(f"  outputs in {outcome.out}/: {', '.join(sorted(outcome.files))}")
-    return 1 if outcome.errors else 0

@@ -17,7 +17,7 @@ from typing import Any
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from freegait.sweep.store import write_atomic
+from freegait.outputs import write_atomic
 
 DPI = 100
 #: Lines drawn per panel at most (further variants are left out, and the title says so).

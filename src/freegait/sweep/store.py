@@ -15,18 +15,16 @@ Layout of ``DIR``:
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import fcntl
 import io
 import json
-import math
 import os
-import tempfile
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
+from freegait.outputs import to_json, write_atomic
 from freegait.sweep.spec import SweepError, SweepSpec
 
 FORMAT_VERSION = 1
@@ -38,45 +36,6 @@ LOCK_FILE = ".lock"
 #: Files a sweep writes into its directory (plots ``*.png`` besides).
 OWN_FILES = (META_FILE, SOURCE_FILE, EPISODES_FILE, RESULTS_FILE, "summary.json", "summary.md",
              LOCK_FILE)
-
-
-def encode(value: Any) -> Any:
-    """JSON-safe copy: infinities become ``"inf"``/``"-inf"`` (as in ``metrics.json``)."""
-    if isinstance(value, float) and math.isinf(value):
-        return "inf" if value > 0 else "-inf"
-    if isinstance(value, Mapping):
-        return {str(k): encode(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [encode(v) for v in value]
-    if hasattr(value, "item") and callable(value.item):  # numpy scalars
-        return encode(value.item())
-    return value
-
-
-def decode_number(value: Any) -> Any:
-    """Inverse of :func:`encode` for one value."""
-    if value == "inf":
-        return math.inf
-    if value == "-inf":
-        return -math.inf
-    return value
-
-
-def write_atomic(path: Path, data: bytes | str) -> None:
-    """Write ``path`` under a temporary name in the same directory, fsync, then rename."""
-    raw = data.encode("utf-8") if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(raw)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
 
 
 def read_jsonl(path: Path, *, repair: bool = False) -> dict[str, dict[str, Any]]:
@@ -199,12 +158,12 @@ class SweepStore:
             "episodes": spec.n_episodes,
             "axes": [a.name for a in spec.axes],
         }
-        write_atomic(meta_path, json.dumps(new_meta, indent=2) + "\n")
+        write_atomic(meta_path, to_json(new_meta))
         if spec.source:
             write_atomic(self.dir / SOURCE_FILE, spec.source)
 
     def _rewrite_jsonl(self) -> None:
-        text = "".join(json.dumps(r, allow_nan=False) + "\n" for r in self.records.values())
+        text = "".join(to_json(r, indent=None) + "\n" for r in self.records.values())
         write_atomic(self.dir / EPISODES_FILE, text)
 
     # ---- appending -----------------------------------------------------------------------
@@ -212,7 +171,7 @@ class SweepStore:
         """Record one finished episode: one line, flushed and fsync-ed before returning."""
         if record["id"] in self.records:
             return
-        line = json.dumps(encode(record), allow_nan=False) + "\n"
+        line = to_json(record, indent=None) + "\n"
         if self._jsonl is None:
             self._jsonl = open(self.dir / EPISODES_FILE, "ab")  # noqa: SIM115
         self._jsonl.write(line.encode("utf-8"))
