@@ -113,9 +113,12 @@ def test_exact_arc_has_no_tracking_or_heading_error(radius: float, crab: float) 
     m = compute_metrics(make_log(xy, yaw), CommandSchedule.constant(cmd))
     assert m["tracking_error_max_m"] < 1e-12
     assert m["heading_error_max_rad"] < 1e-12
-    # Progress s moves the body centre by s |v| along the arc of radius |r|.
+    # Progress s moves the body centre by s |v| along the arc of radius |r|; the distance,
+    # a polygon of chords of about 5 cm inscribed in it, is shorter by (c / 2r)^2 / 6.
     speed = math.hypot(*cmd.twist(L)[:2])
-    assert m["distance_m"] == pytest.approx(600 * 0.003 * speed, rel=1e-4)
+    arc = 600 * 0.003 * speed
+    chord = 0.05 + 0.003 * speed
+    assert arc * (1 - (chord / (2 * abs(radius))) ** 2 / 6) <= m["distance_m"] <= arc
     assert m["yaw_change_rad"] == pytest.approx(yaw[-1])
 
 
@@ -224,31 +227,36 @@ def test_duty_factor_of_a_tripod_and_of_a_slower_gait() -> None:
 
 @pytest.mark.parametrize(
     ("moved", "yaw_moved", "stalled"),
-    [(0.0, 0.0, True), (0.009, 0.0, True), (0.011, 0.0, False), (0.0, 0.011 / L, False),
-     (0.006, 0.006 / L, False)],
+    [(0.0, 0.0, True), (0.045, 0.0, True), (0.055, 0.0, False), (0.0, 0.055 / L, False),
+     (0.03, 0.03 / L, False), (0.02, 0.02 / L, True)],
 )
-def test_stalled_over_the_last_three_seconds(moved: float, yaw_moved: float,
-                                             stalled: bool) -> None:
-    T = 1000  # 10 s; the robot walks 1 m, then moves `moved` in the last 3 s
-    x = np.r_[np.linspace(0.001, 1.0, 700), 1.0 + np.linspace(moved / 300, moved, 300)]
-    yaw = np.r_[np.zeros(700), np.linspace(yaw_moved / 300, yaw_moved, 300)]
+def test_stalled_when_the_last_four_seconds_progress_less_than_5cm(
+    moved: float, yaw_moved: float, stalled: bool
+) -> None:
+    T = 1000  # 10 s; the robot walks 1 m, then moves `moved` and turns in the last 4 s
+    x = np.r_[np.linspace(1 / 600, 1.0, 600), 1.0 + np.linspace(moved / 400, moved, 400)]
+    yaw = np.r_[np.zeros(600), np.linspace(yaw_moved / 400, yaw_moved, 400)]
     log = make_log(np.column_stack([x, np.zeros(T)]), yaw)
     m = compute_metrics(log, CommandSchedule.constant(DrivingCommand()))
     assert m["stalled"] is stalled
+    # A window starting delta before 6 s progresses v delta + p (1 - delta / 4), with
+    # v = 1/6 m/s and p = moved + L yaw_moved: the stall reaches back while that is < 5 cm.
+    v, p = 1 / 6, moved + L * yaw_moved
+    delta = (0.05 - p) / (v - p / 4)
+    assert m["longest_stall_s"] == (pytest.approx(4.0 + delta, abs=1.5 * DT) if stalled else 0.0)
 
 
-def test_not_stalled_when_a_stop_is_in_force_in_the_window() -> None:
+def test_stops_and_zero_caps_ask_for_no_motion() -> None:
     T = 1000
-    idx = np.r_[np.zeros(900), np.ones(100)].astype(np.int64)
-    schedule = CommandSchedule((0.0, 9.0), (DrivingCommand(), DrivingCommand.stop()))
-    log = make_log(np.zeros((T, 2)), np.zeros(T), idx)
-    assert compute_metrics(log, schedule)["stalled"] is False
+    stop = CommandSchedule.constant(DrivingCommand.stop())
+    assert compute_metrics(make_log(np.zeros((T, 2)), np.zeros(T)), stop)["stalled"] is False
     # A command whose speed cap is zero does not ask to move either.
     capped = CommandSchedule.constant(DrivingCommand(math.inf, 0.0, max_speed=0.0))
     assert compute_metrics(make_log(np.zeros((T, 2)), np.zeros(T)), capped)["stalled"] is False
-    # But a standing robot under a moving command is stalled.
+    # But a standing robot under a moving command is stalled, for the whole episode.
     moving = CommandSchedule.constant(DrivingCommand(0.5, 0.0))
-    assert compute_metrics(make_log(np.zeros((T, 2)), np.zeros(T)), moving)["stalled"] is True
+    m = compute_metrics(make_log(np.zeros((T, 2)), np.zeros(T)), moving)
+    assert m["stalled"] is True and m["longest_stall_s"] == pytest.approx(10.0)
 
 
 def test_speed_fraction_uses_stroke_over_swing_time() -> None:

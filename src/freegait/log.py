@@ -1,4 +1,21 @@
-"""The per-tick log of an episode: ground truth, controller state and command, as arrays."""
+"""The per-tick log of an episode: ground truth, controller state and command, as arrays.
+
+Besides the arrays every log has, a recorder may be given, on every tick, these optional
+per-tick fields (names and shapes for the simulation loop to follow; ``n`` legs):
+
+- ``phase`` (T, n) int8: the controller's phase of each leg, :data:`PHASE_CODES`
+  (0 support, 1 lift, 2 transfer, 3 lower); strings such as ``"lift"`` are accepted.
+- ``foot_targets_in_body`` (T, n, 3) [m]: the foot targets sent, in the body frame.
+- ``joint_targets`` (T, n, 3) [rad]: the joint targets sent.
+- ``joints_measured`` (T, n, 3) [rad]: the joint angles sensed.
+- ``catches`` (T,) int: cumulative catch-reflex firings.
+- ``aborts`` (T,) int: cumulative swings aborted back to their lift-off point.
+
+and ``events``: a list of ``(time [s], leg, kind)`` with ``kind`` one of
+:data:`EVENT_KINDS` and ``leg`` the leg index (``-1`` for events of the whole robot, such
+as ``"escape"``). They are saved in ``log.npz`` as the structured array ``events`` with
+fields ``time`` (float64), ``leg`` (int16) and ``kind`` (unicode).
+"""
 
 from __future__ import annotations
 
@@ -29,6 +46,42 @@ _ARRAYS = (
     "escapes",
     "escaping",
 )
+#: Per-tick arrays a log has only when the recorder was given them, with their dtypes.
+OPTIONAL_ARRAYS: dict[str, Any] = {
+    "phase": np.int8,
+    "foot_targets_in_body": np.float64,
+    "joint_targets": np.float64,
+    "joints_measured": np.float64,
+    "catches": np.int64,
+    "aborts": np.int64,
+}
+#: Codes of the ``phase`` array.
+PHASE_CODES = {"support": 0, "lift": 1, "transfer": 2, "lower": 3}
+#: Kinds of logged events.
+EVENT_KINDS = ("lift", "touchdown", "refusal", "catch", "abort", "escape", "restep")
+#: The dtype of the ``events`` array.
+EVENT_DTYPE = np.dtype([("time", np.float64), ("leg", np.int16), ("kind", "U9")])
+
+
+def phase_codes(phases: Any) -> NDArray[np.int8]:
+    """Phase codes (n,) of one tick from codes or names (``"support"``, ``"lift"``, ...)."""
+    values = list(phases)
+    if all(isinstance(v, str) for v in values):
+        unknown = [v for v in values if v not in PHASE_CODES]
+        if unknown:
+            raise ValueError(f"phase: unknown phase {unknown[0]!r}; allowed: {list(PHASE_CODES)}")
+        values = [PHASE_CODES[v] for v in values]
+    return np.asarray(values, dtype=np.int8)
+
+
+def event_array(events: Any) -> NDArray[Any]:
+    """The structured ``events`` array of ``(time, leg, kind)`` tuples, in time order."""
+    rows = [(float(t), int(leg), str(kind)) for t, leg, kind in events]
+    for _, _, kind in rows:
+        if kind not in EVENT_KINDS:
+            raise ValueError(f"events: unknown kind {kind!r}; allowed: {list(EVENT_KINDS)}")
+    out = np.array(rows, dtype=EVENT_DTYPE)
+    return out[np.argsort(out["time"], kind="stable")]
 
 
 @dataclass
@@ -50,6 +103,9 @@ class EpisodeLog:
         steps, retries, escapes: (T,) cumulative completed swings, refused footholds and
             deadlock escapes.
         escaping: (T,) trajectory-free escape in progress.
+        phase, foot_targets_in_body, joint_targets, joints_measured, catches, aborts:
+            optional per-tick arrays (module docstring), None when not recorded.
+        events: structured array of events (:data:`EVENT_DTYPE`), empty when none.
         meta: JSON-serialisable metadata: ``leg_names``, ``commands`` (list of dicts with
             ``t, radius, crab, max_speed, max_yaw_rate``), ``characteristic_length`` [m],
             ``control_dt`` [s], ``speed`` [m/s], ``stroke`` [m], ``swing_time`` [s],
@@ -72,6 +128,13 @@ class EpisodeLog:
     escapes: NDArray[np.int64]
     escaping: NDArray[np.bool_]
     meta: dict[str, Any] = field(default_factory=dict)
+    phase: NDArray[np.int8] | None = None
+    foot_targets_in_body: Array | None = None
+    joint_targets: Array | None = None
+    joints_measured: Array | None = None
+    catches: NDArray[np.int64] | None = None
+    aborts: NDArray[np.int64] | None = None
+    events: NDArray[Any] = field(default_factory=lambda: np.zeros(0, dtype=EVENT_DTYPE))
 
     @property
     def n_ticks(self) -> int:
@@ -80,14 +143,28 @@ class EpisodeLog:
     def save(self, path: str | Path) -> None:
         """Write the log as a compressed ``.npz`` (metadata as JSON inside)."""
         arrays = {name: getattr(self, name) for name in _ARRAYS}
-        np.savez_compressed(path, meta=np.array(json.dumps(self.meta)), **arrays)
+        for name in OPTIONAL_ARRAYS:
+            if getattr(self, name) is not None:
+                arrays[name] = getattr(self, name)
+        np.savez_compressed(path, meta=np.array(json.dumps(self.meta)), events=self.events,
+                            **arrays)
 
     @classmethod
     def load(cls, path: str | Path) -> EpisodeLog:
         with np.load(path) as data:
             arrays = {name: data[name] for name in _ARRAYS}
+            arrays |= {name: data[name] for name in OPTIONAL_ARRAYS if name in data}
+            if "events" in data:
+                arrays["events"] = data["events"]
             meta = json.loads(str(data["meta"]))
         return cls(**arrays, meta=meta)
+
+    def events_of(self, kind: str, leg: int | None = None) -> NDArray[Any]:
+        """The events of one kind (and leg, when given)."""
+        keep = self.events["kind"] == kind
+        if leg is not None:
+            keep &= self.events["leg"] == leg
+        return self.events[keep]
 
 
 class LogRecorder:
@@ -95,10 +172,30 @@ class LogRecorder:
 
     def __init__(self) -> None:
         self._rows: dict[str, list[Any]] = {name: [] for name in _ARRAYS}
+        self._optional: dict[str, list[Any]] = {}
+        self._events: list[tuple[float, int, str]] = []
+        self._ticks = 0
 
-    def record(self, **row: Any) -> None:
+    def record(self, events: Any = (), **row: Any) -> None:
+        """One tick: every field of :class:`EpisodeLog`'s arrays, optionally the optional
+        arrays (the same ones on every tick) and this tick's ``events``."""
+        unknown = set(row) - set(_ARRAYS) - set(OPTIONAL_ARRAYS)
+        if unknown:
+            raise ValueError(f"record: unknown field {sorted(unknown)[0]!r}")
+        given = {name for name in OPTIONAL_ARRAYS if name in row}
+        if self._ticks and given != set(self._optional):
+            raise ValueError(f"record: optional fields {sorted(given ^ set(self._optional))} "
+                             "must be given on every tick or on none")
         for name in _ARRAYS:
             self._rows[name].append(row[name])
+        for name in given:
+            value = phase_codes(row[name]) if name == "phase" else row[name]
+            self._optional.setdefault(name, []).append(value)
+        for t, leg, kind in events:
+            if kind not in EVENT_KINDS:
+                raise ValueError(f"events: unknown kind {kind!r}; allowed: {list(EVENT_KINDS)}")
+            self._events.append((float(t), int(leg), str(kind)))
+        self._ticks += 1
 
     def build(self, meta: dict[str, Any]) -> EpisodeLog:
         dtypes = {
@@ -116,4 +213,6 @@ class LogRecorder:
             name: np.asarray(values, dtype=dtypes.get(name, float))
             for name, values in self._rows.items()
         }
-        return EpisodeLog(**arrays, meta=meta)
+        for name, values in self._optional.items():
+            arrays[name] = np.asarray(values, dtype=OPTIONAL_ARRAYS[name])
+        return EpisodeLog(**arrays, meta=meta, events=event_array(self._events))

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -29,14 +30,20 @@ from numpy.typing import NDArray
 from freegait.command import CommandSchedule, DrivingCommand
 from freegait.geometry import wrap_angle
 from freegait.log import EpisodeLog
+from freegait.progress import (
+    PoseSamples,
+    longest_run,
+    pose_samples,
+    resampled_length,
+    segment_progress,
+    stall_mask,
+)
 from freegait.stability import energy_margin, longitudinal_margin
 
 Array = NDArray[np.float64]
 
-#: Window [s] at the end of the episode over which ``stalled`` is judged.
-STALL_WINDOW_S = 3.0
-#: Movement [m] below which the robot counts as stalled (``|dxy| + L |dyaw|``).
-STALL_DISTANCE_M = 0.01
+#: ``stalled`` is ``longest_stall_s >= STALLED_AFTER_S`` [s].
+STALLED_AFTER_S = 3.0
 
 #: The keys of :func:`compute_metrics`, in output order.
 METRIC_KEYS = (
@@ -44,6 +51,7 @@ METRIC_KEYS = (
     "wall_time_s",
     "ticks",
     "distance_m",
+    "displacement_m",
     "mean_speed_mps",
     "yaw_change_rad",
     "tracking_error_max_m",
@@ -58,11 +66,17 @@ METRIC_KEYS = (
     "foothold_retries",
     "workspace_violations",
     "deadlock_escapes",
+    "catches",
+    "swing_aborts",
+    "longest_swing_s",
     "duty_factor",
     "stalled",
+    "stall_time_s",
+    "longest_stall_s",
     "commands",
     "tripod_speed_mps",
     "speed_fraction",
+    "segments",
 )
 
 
@@ -187,34 +201,6 @@ def segment_paths(log: EpisodeLog, schedule: CommandSchedule) -> list[SegmentPat
     return out
 
 
-def _stalled(log: EpisodeLog, schedule: CommandSchedule, length: float) -> bool:
-    """True when every command of the last 3 s asked to move and the body moved < 1 cm.
-
-    Movement is ``|dxy| + length * |dyaw|`` between the pose at ``t_end - 3 s`` (or the pose
-    after reset, for shorter episodes) and the final pose, so turning on the spot counts.
-    """
-    t = log.time
-    if len(t) == 0:
-        return False
-    xy, yaw = log.body_xyz[:, :2], log.body_rpy[:, 2]
-    before = np.flatnonzero(t <= t[-1] - STALL_WINDOW_S + 1e-9)
-    if len(before):
-        ref = int(before[-1])
-        ref_xy, ref_yaw, window = xy[ref], float(yaw[ref]), slice(ref + 1, None)
-    else:
-        initial = _initial_pose(log)
-        ref_xy, ref_yaw = initial if initial is not None else (xy[0], float(yaw[0]))
-        window = slice(0, None)
-    speed = float(log.meta.get("speed", math.inf))
-    commands = {int(k) for k in log.command_index[window]}
-    if not all(can_move(schedule.commands[k], length, speed) for k in commands):
-        return False
-    dxy = float(np.hypot(*(xy[-1] - ref_xy)))
-    turned = np.unwrap(np.r_[ref_yaw, yaw[window]])
-    moved = dxy + length * abs(float(turned[-1] - turned[0]))
-    return moved < STALL_DISTANCE_M
-
-
 SUPPORT_HOLD_S = 0.03
 """A support set must hold this long [s] for its margins to count (no instantaneous dips)."""
 
@@ -250,6 +236,94 @@ def support_margins(log: EpisodeLog, schedule: CommandSchedule) -> tuple[Array, 
     return longitudinal, energy, counts
 
 
+def _dt(log: EpisodeLog) -> float:
+    dt = log.meta.get("control_dt")
+    if dt is not None:
+        return float(dt)
+    return float(log.time[1] - log.time[0]) if log.n_ticks > 1 else 0.01
+
+
+def _samples(log: EpisodeLog) -> PoseSamples:
+    return pose_samples(log.body_xyz[:, :2], log.body_rpy[:, 2], log.command_index,
+                        _initial_pose(log))
+
+
+def _moving(log: EpisodeLog, schedule: CommandSchedule, length: float) -> NDArray[np.bool_]:
+    speed = float(log.meta.get("speed", math.inf))
+    return np.array([can_move(c, length, speed) for c in schedule.commands], dtype=bool)
+
+
+def stall_metrics(log: EpisodeLog, schedule: CommandSchedule) -> dict[str, Any]:
+    """``stall_time_s``, ``longest_stall_s`` [s] and ``stalled`` (see :mod:`freegait.progress`)."""
+    length = _characteristic_length(log)
+    dt = _dt(log)
+    mask = stall_mask(_samples(log), _moving(log, schedule, length), dt, length)
+    longest = longest_run(mask) * dt
+    return {
+        "stall_time_s": float(np.count_nonzero(mask) * dt),
+        "longest_stall_s": float(longest),
+        "stalled": bool(longest >= STALLED_AFTER_S - 1e-9),
+    }
+
+
+def _advance(seg: SegmentPath, xy: Array, command: DrivingCommand) -> float:
+    """Signed advance [m] along the segment's commanded path at the last of ``xy`` (k, 2)."""
+    if seg.kind == "line":
+        return float((xy[-1] - seg.start_xy) @ seg.direction)
+    if seg.kind == "arc":
+        swept = np.unwrap(np.r_[0.0, seg.swept_angle(xy)])[-1]
+        return float(math.copysign(seg.radius, command.radius) * swept)
+    return 0.0
+
+
+def segments(log: EpisodeLog, schedule: CommandSchedule) -> list[dict[str, Any]]:
+    """Per command segment: what it asked for and what the body achieved (README, Metrics)."""
+    length = _characteristic_length(log)
+    speed = float(log.meta.get("speed", math.inf))
+    dt = _dt(log)
+    xy, yaw = log.body_xyz[:, :2], log.body_rpy[:, 2]
+    out = []
+    for seg in segment_paths(log, schedule):
+        cmd = schedule.commands[seg.index]
+        pts = xy[seg.first : seg.last + 1]
+        turned = np.unwrap(np.r_[seg.start_yaw, yaw[seg.first : seg.last + 1]])
+        duration = (seg.last - seg.first + 1) * dt
+        got = segment_progress(cmd, length, speed, duration, _advance(seg, pts, cmd),
+                               pts[-1] - seg.start_xy, float(turned[-1] - turned[0]))
+        moving = can_move(cmd, length, speed)
+        out.append({
+            "index": seg.index,
+            "kind": "spot" if seg.spot_turn else (seg.kind if moving else "stop"),
+            "start_s": float(log.time[seg.first] - dt),
+            "duration_s": float(duration),
+            "commanded_displacement_m": got.commanded_displacement_m,
+            "commanded_yaw_rad": got.commanded_yaw_rad,
+            "achieved_displacement_m": got.achieved_displacement_m,
+            "achieved_yaw_rad": got.achieved_yaw_rad,
+            "asked_progress_m": got.asked_progress_m,
+            "achieved_progress_m": got.achieved_progress_m,
+            "progress_share": got.share,
+        })
+    return out
+
+
+def _last(values: Any) -> int | None:
+    """The final value of a cumulative counter, or None when the log lacks it."""
+    if values is None:
+        return None
+    return int(values[-1]) if len(values) else 0
+
+
+def longest_swing_s(log: EpisodeLog) -> float:
+    """Longest time [s] any leg spent out of support: from ``phase`` (non-zero) when
+    logged, else from ``stance`` (False)."""
+    swinging = np.asarray(log.phase) != 0 if log.phase is not None else ~np.asarray(log.stance)
+    if swinging.size == 0:
+        return 0.0
+    return float(max(longest_run(swinging[:, leg]) for leg in range(swinging.shape[1]))
+                 * _dt(log))
+
+
 def compute_metrics(
     log: EpisodeLog, schedule: CommandSchedule, terrain: Any = None
 ) -> dict[str, Any]:
@@ -264,21 +338,15 @@ def compute_metrics(
         terrain: the terrain, if known; adds ``terrain_kind``.
     """
     n = log.n_ticks
-    length = _characteristic_length(log)
     dt = log.meta.get("control_dt")
     sim_time = float(n * dt) if dt is not None else float(log.time[-1] if n else 0.0)
 
     xy = log.body_xyz[:, :2]
     yaw = log.body_rpy[:, 2]
-    initial = _initial_pose(log)
-    if initial is not None:
-        xy_path = np.vstack([initial[0][None, :], xy])
-        yaw_path = np.r_[initial[1], yaw]
-    else:
-        xy_path, yaw_path = xy, yaw
-    distance = float(np.sum(np.hypot(*np.diff(xy_path, axis=0).T))) if len(xy_path) > 1 else 0.0
-    unwrapped = np.unwrap(yaw_path) if len(yaw_path) else yaw_path
-    yaw_change = float(unwrapped[-1] - unwrapped[0]) if len(unwrapped) else 0.0
+    samples = _samples(log)
+    distance = resampled_length(samples.xy)
+    displacement = float(np.hypot(*(samples.xy[-1] - samples.xy[0]))) if n else 0.0
+    yaw_change = float(samples.yaw[-1] - samples.yaw[0]) if n else 0.0
 
     tracking, heading_err = 0.0, 0.0
     for seg in segment_paths(log, schedule):
@@ -308,11 +376,13 @@ def compute_metrics(
         kept = values[counts]
         return float(np.min(kept)) if kept.size else None
 
+    stall = stall_metrics(log, schedule)
     metrics: dict[str, Any] = {
         "sim_time_s": sim_time,
         "wall_time_s": float(log.meta.get("wall_time_s", 0.0)),
         "ticks": int(n),
         "distance_m": distance,
+        "displacement_m": displacement,
         "mean_speed_mps": mean_speed,
         "yaw_change_rad": yaw_change,
         "tracking_error_max_m": tracking,
@@ -328,14 +398,32 @@ def compute_metrics(
         "foothold_retries": int(log.retries[-1]) if n else 0,
         "workspace_violations": int(np.count_nonzero(log.violation)),
         "deadlock_escapes": int(log.escapes[-1]) if n else 0,
+        "catches": _last(log.catches),
+        "swing_aborts": _last(log.aborts),
+        "longest_swing_s": longest_swing_s(log),
         "duty_factor": float(np.mean(log.stance)) if n else 0.0,
-        "stalled": bool(_stalled(log, schedule, length)),
+        "stalled": stall["stalled"],
+        "stall_time_s": stall["stall_time_s"],
+        "longest_stall_s": stall["longest_stall_s"],
         "commands": len(schedule.commands),
         "tripod_speed_mps": tripod_speed,
         "speed_fraction": (
             mean_speed / tripod_speed if tripod_speed is not None and tripod_speed > 0 else None
         ),
+        "segments": segments(log, schedule),
     }
     if terrain is not None and hasattr(terrain, "kind"):
         metrics["terrain_kind"] = str(terrain.kind)
     return metrics
+
+
+def success(metrics: Mapping[str, Any] | None) -> bool:
+    """Whether an episode succeeded: no fall and no stall.
+
+    Every success rate (tests, sweeps, results) is this; ``metrics`` may come from
+    :func:`compute_metrics` or from a ``metrics.json`` (None, e.g. a failed run, is not a
+    success).
+    """
+    if metrics is None:
+        return False
+    return metrics.get("falls", 0) == 0 and not metrics.get("stalled", False)

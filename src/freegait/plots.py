@@ -1,4 +1,5 @@
-"""Episode plots: gait diagram, body trajectory over the terrain, stability margin.
+"""Episode plots: gait diagram (phases and events), body trajectory over the terrain,
+stability margin.
 
 Each function writes one PNG and returns a :class:`PlotFrame`: where the data axes landed in
 the image, in pixels, so that a reader (or a test) can map data to pixels.
@@ -14,6 +15,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
+from numpy.typing import NDArray
 
 from freegait.command import CommandSchedule
 from freegait.log import EpisodeLog
@@ -21,6 +23,8 @@ from freegait.metrics import segment_paths
 
 SUPPORT_COLOUR = "#202020"
 SWING_COLOUR = "#ffffff"
+LIFT_COLOUR = "#9ecae1"
+LOWER_COLOUR = "#fdae6b"
 DPI = 100
 
 
@@ -78,29 +82,75 @@ def _leg_names(log: EpisodeLog) -> list[str]:
     return list(names) if names is not None and len(names) == n else [f"leg {i}" for i in range(n)]
 
 
+#: Colours of the gait diagram by phase code (:data:`freegait.log.PHASE_CODES`).
+PHASE_COLOURS = (SUPPORT_COLOUR, LIFT_COLOUR, SWING_COLOUR, LOWER_COLOUR)
+#: How events are marked on the gait diagram: kind -> (marker, colour, label).
+EVENT_MARKS = {
+    "refusal": ("|", "tab:red", "foothold refused"),
+    "catch": ("v", "tab:orange", "catch reflex"),
+    "abort": ("x", "tab:purple", "swing aborted"),
+    "restep": ("^", "tab:green", "re-step"),
+}
+
+
+def _phase_image(log: EpisodeLog) -> tuple[NDArray[np.float64], ListedColormap, str]:
+    if log.phase is not None:
+        return (np.asarray(log.phase, dtype=float), ListedColormap(list(PHASE_COLOURS)),
+                "gait diagram: dark = support, blue = lift, white = transfer, orange = lower")
+    return (np.asarray(log.stance, dtype=float),
+            ListedColormap([SWING_COLOUR, SUPPORT_COLOUR]),
+            "gait diagram: dark = support, white = swing")
+
+
+def _mark_events(ax: Any, log: EpisodeLog, n: int) -> bool:
+    """Events on the leg rows (escapes as lines across); True when any was drawn."""
+    drawn = False
+    for kind, (marker, colour, label) in EVENT_MARKS.items():
+        ev = log.events_of(kind)
+        ev = ev[(ev["leg"] >= 0) & (ev["leg"] < n)]
+        if len(ev):
+            size = 14 if marker == "|" else 6
+            ax.plot(ev["time"], ev["leg"], linestyle="none", marker=marker, color=colour,
+                    markersize=size, markeredgewidth=1.5, label=label)
+            drawn = True
+    escapes = log.events_of("escape")
+    for i, t in enumerate(escapes["time"]):
+        ax.axvline(float(t), color="tab:cyan", linestyle="--", linewidth=1.2,
+                   label="deadlock escape" if i == 0 else None)
+        drawn = True
+    return drawn
+
+
 def gait_diagram(log: EpisodeLog, path: str | Path) -> PlotFrame:
     """The classic gait diagram: one row per leg (ring order, top to bottom), a dark bar
-    while the leg supports and white while it swings, against time [s]."""
+    while the leg supports and white while it swings, against time [s].
+
+    With a logged ``phase``, the swing is split into lift (blue), transfer (white) and lower
+    (orange); logged events are marked on their leg's row (:data:`EVENT_MARKS`), deadlock
+    escapes as dashed lines across all rows.
+    """
     names = _leg_names(log)
     n = len(names)
-    stance = np.asarray(log.stance, dtype=float)
-    fig, ax = _figure(10, 0.45 * n + 1.4)
+    image, cmap, title = _phase_image(log)
+    fig, ax = _figure(10, 0.45 * n + 1.4 + (0.5 if len(log.events) else 0.0))
     t = np.asarray(log.time, dtype=float)
     dt = float(log.meta.get("control_dt", t[1] - t[0] if len(t) > 1 else 1.0))
     t0, t1 = (t[0] - dt, t[-1]) if len(t) else (0.0, 1.0)
     # Row i spans y in [i - 0.5, i + 0.5]; tick k covers the interval that ends at time[k].
     ax.imshow(
-        stance.T, aspect="auto", interpolation="nearest",
-        cmap=ListedColormap([SWING_COLOUR, SUPPORT_COLOUR]), vmin=0.0, vmax=1.0,
-        extent=(t0, t1, n - 0.5, -0.5),
+        image.T, aspect="auto", interpolation="nearest", cmap=cmap, vmin=-0.5,
+        vmax=cmap.N - 0.5, extent=(t0, t1, n - 0.5, -0.5),
     )
     for i in range(n + 1):
         ax.axhline(i - 0.5, color="#999999", linewidth=0.8)
+    if _mark_events(ax, log, n):
+        ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.08), ncol=5, fontsize=8,
+                  frameon=False)
     ax.set_yticks(range(n), names)
     ax.set_ylim(n - 0.5, -0.5)
     ax.set_xlim(t0, t1)
     ax.set_xlabel("time [s]")
-    ax.set_title("gait diagram: dark = support, white = swing")
+    ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return _save(fig, ax, path)
 
