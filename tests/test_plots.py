@@ -159,3 +159,51 @@ def test_margin_plot_shades_falls(tmp_path: Path) -> None:
     # The zero line (fall threshold) is drawn in black at y = 0.
     col, row = frame.to_pixel(2.0, 0.0)
     assert img[row - 1 : row + 2, col].min() < 0.2
+
+
+def test_gait_diagram_shades_swing_phases_and_marks_events(tmp_path: Path) -> None:
+    from freegait.log import EVENT_DTYPE
+    from freegait.plots import LIFT_COLOUR, LOWER_COLOUR
+
+    log = tripod_log()
+    # Each swing half-period of 0.5 s: 0.1 s lift, 0.3 s transfer, 0.1 s lower.
+    k = np.arange(log.n_ticks) % 50
+    swing_phase = np.where(k < 10, 1, np.where(k < 40, 2, 3))
+    log.phase = np.where(log.stance, 0, swing_phase[:, None]).astype(np.int8)
+    log.events = np.array([(1.6, 1, "refusal"), (2.6, 3, "catch"), (3.2, 5, "abort"),
+                           (0.3, -1, "escape")], dtype=EVENT_DTYPE)
+    path = tmp_path / "gait.png"
+    frame = gait_diagram(log, path)
+    img = mpimg.imread(path)[..., :3]
+
+    def colour(hex_colour: str) -> np.ndarray:
+        return np.array([int(hex_colour[i : i + 2], 16) / 255 for i in (1, 3, 5)])
+
+    # Leg 1 swings in [0, 0.5) s of each period: lift, transfer, lower at 0.05, 0.25, 0.45 s.
+    for t, want in ((1.05, colour(LIFT_COLOUR)), (2.25, np.ones(3)),
+                    (2.45, colour(LOWER_COLOUR)), (2.75, np.full(3, 0x20 / 255))):
+        col, row = frame.to_pixel(t, 1)
+        got = img[row + 6, col]  # below the row centre, clear of event marks
+        assert np.abs(got - want).max() < 0.05, (t, got, want)
+    # A refusal is a red tick on its leg's row at its time.
+    col, row = frame.to_pixel(1.6, 1)
+    patch = img[row - 3 : row + 4, col - 1 : col + 2].reshape(-1, 3)
+    assert np.any((patch[:, 0] > 0.7) & (patch[:, 1] < 0.3) & (patch[:, 2] < 0.3))
+    # Not on the other rows at that time.
+    for leg in (0, 2):
+        col, row = frame.to_pixel(1.6, leg)
+        patch = img[row - 3 : row + 4, col - 1 : col + 2].reshape(-1, 3)
+        assert not np.any((patch[:, 0] > 0.7) & (patch[:, 1] < 0.3) & (patch[:, 2] < 0.3))
+    # The catch (orange) and the abort (purple) sit on their rows.
+    col, row = frame.to_pixel(2.6, 3)
+    patch = img[row - 3 : row + 4, col - 3 : col + 4].reshape(-1, 3)
+    assert np.any((patch[:, 0] > 0.9) & (patch[:, 1] > 0.4) & (patch[:, 1] < 0.6)
+                  & (patch[:, 2] < 0.2))
+    col, row = frame.to_pixel(3.2, 5)
+    patch = img[row - 3 : row + 4, col - 3 : col + 4].reshape(-1, 3)
+    assert np.any((patch[:, 0] > 0.5) & (patch[:, 1] < 0.5) & (patch[:, 2] > 0.6))
+    # The escape is a line across all rows.
+    for leg in range(6):
+        col, row = frame.to_pixel(0.3, leg)
+        patch = img[row - 8 : row + 9, col - 1 : col + 2].reshape(-1, 3)
+        assert np.any(patch[:, 2] - patch[:, 0] > 0.4), leg

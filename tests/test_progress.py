@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 import pytest
-from test_metrics import DT, L, follow, make_log
 
 from freegait.command import CommandSchedule, DrivingCommand
 from freegait.metrics import compute_metrics, success
@@ -16,6 +15,7 @@ from freegait.progress import (
     STALL_WINDOW_S,
     resampled_length,
 )
+from test_metrics import DT, L, follow, make_log
 
 STRAIGHT = CommandSchedule.constant(DrivingCommand())
 
