@@ -62,9 +62,13 @@ def test_run_writes_every_output(short_file: Path, tmp_path: Path,
     assert log.n_ticks == 200
     assert list(np.unique(log.command_index)) == [0, 1]
     assert log.meta["leg_names"] == ["L1", "L2", "L3", "R3", "R2", "R1"]
-    # The logged body path matches the metrics' distance.
+    # The logged body path matches the metrics' distance (resampled every 5 cm) and net
+    # displacement.
+    from freegait.progress import resampled_length
+
     xy = np.vstack([log.meta["initial_body_xyz"][:2], log.body_xyz[:, :2]])
-    assert metrics["distance_m"] == pytest.approx(np.sum(np.hypot(*np.diff(xy, axis=0).T)))
+    assert metrics["distance_m"] == pytest.approx(resampled_length(xy))
+    assert metrics["displacement_m"] == pytest.approx(np.hypot(*(xy[-1] - xy[0])))
     text = capsys.readouterr().out
     assert "distance" in text and "falls" in text and "stalled" in text and str(out) in text
 

@@ -103,6 +103,10 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _count(value: Any) -> str:
+    return "-" if value is None else str(value)
+
+
 def _format_summary(result: Any, source: str, files: dict[str, Path] | None) -> str:
     m, scenario = result.metrics, result.scenario
     fraction = m.get("speed_fraction")
@@ -120,7 +124,11 @@ def _format_summary(result: Any, source: str, files: dict[str, Path] | None) -> 
         f"workspace violations {m['workspace_violations']}",
         f"  steps {m['steps']}, foothold retries {m['foothold_retries']}, "
         f"deadlock escapes {m['deadlock_escapes']}, duty factor {m['duty_factor']:.2f}",
-        f"  stalled: {'yes' if m['stalled'] else 'no'}",
+        f"  catches {_count(m.get('catches'))}, swing aborts {_count(m.get('swing_aborts'))}, "
+        f"longest swing {m.get('longest_swing_s', 0.0):.2f} s",
+        f"  stalled: {'yes' if m['stalled'] else 'no'} (longest stall "
+        f"{m.get('longest_stall_s', 0.0):.1f} s, {m.get('stall_time_s', 0.0):.1f} s in all; "
+        f"net displacement {m.get('displacement_m', 0.0):.3f} m)",
     ]
     if files:
         out = next(iter(files.values())).parent

@@ -42,7 +42,8 @@ METRIC_HELP = {
     "sim_time_s": "simulated time",
     "wall_time_s": "wall-clock time of the simulation loop",
     "ticks": "control ticks",
-    "distance_m": "path length of the body centre in the ground plane",
+    "distance_m": "path length of the body centre, resampled every 5 cm (jitter-free)",
+    "displacement_m": "net displacement of the body centre from start to end",
     "mean_speed_mps": "distance / simulated time",
     "yaw_change_rad": "net change of body yaw",
     "tracking_error_max_m": "largest distance of the body centre from the commanded path",
@@ -58,7 +59,13 @@ METRIC_HELP = {
     "workspace_violations": "ticks with a supporting foot outside its workspace",
     "deadlock_escapes": "escapes from a deadlock by trajectory-free balance",
     "duty_factor": "mean share of ticks in support",
-    "stalled": "asked to move for the last 3 s but did not",
+    "stalled": "a stall of 3 s or more (longest_stall_s)",
+    "stall_time_s": "time in 4 s windows of moving commands with under 5 cm of progress",
+    "longest_stall_s": "longest stretch of such windows",
+    "catches": "catch-reflex firings",
+    "swing_aborts": "swings aborted back to their lift-off point",
+    "longest_swing_s": "longest time a leg spent out of support",
+    "segments": "per command: progress achieved / asked for",
     "commands": "commands in the scenario",
     "tripod_speed_mps": "theoretical tripod speed: stroke / swing time",
     "speed_fraction": "mean speed / tripod speed",
@@ -100,6 +107,12 @@ def _format_value(value: Any) -> str:
         return f"{value:.4g}" if abs(value) < 1e4 else f"{value:.6g}"
     if value is None:
         return "&ndash;"
+    if isinstance(value, list) and all(isinstance(v, dict) for v in value):
+        # Command segments: the share of the asked progress each achieved.
+        shares = [v.get("progress_share") for v in value]
+        return html.escape(", ".join(
+            f"{v.get('kind', '?')} " + ("-" if x is None else f"{x:.2f}")
+            for v, x in zip(value, shares, strict=True)))
     return html.escape(str(value))
 
 

@@ -3,6 +3,8 @@
 A *cell* is one combination of the values of the non-replicate axes; the replicate axes
 (by default those whose name ends in ``seed``) are pooled within it.
 
+- Success: no fall and no stall (:func:`freegait.metrics.success`, the one definition used
+  everywhere), and the sweep's own least distance (``[success] distance_m``).
 - Success rate ``k / n`` with the Wilson score interval at 95 % (``z = 1.959964``):
   ``(p + z^2/2n -+ z sqrt(p(1-p)/n + z^2/4n^2)) / (1 + z^2/n)``.
 - Medians of metrics with percentile-bootstrap 95 % intervals: ``B`` resamples with
@@ -21,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from freegait.metrics import success
 from freegait.sweep.grid import Episode
 from freegait.sweep.spec import SweepSpec
 
@@ -105,7 +108,7 @@ def summarize(
         eps = members.get(tuple(key), [])
         recs = [records.get(e.id) for e in eps]
         metrics = [r.get("metrics") if r else None for r in recs]
-        ok = sum(1 for m in metrics if spec.success(_decoded(m)))
+        ok = sum(1 for m in metrics if episode_success(spec, m))
         n = len(eps)
         lo, hi = wilson_interval(ok, n)
         cell: dict[str, Any] = {
@@ -154,6 +157,12 @@ def summarize(
     }
 
 
+def episode_success(spec: SweepSpec, metrics: Mapping[str, Any] | None) -> bool:
+    """No fall and no stall (:func:`freegait.metrics.success`) and the sweep's criteria."""
+    decoded = _decoded(metrics)
+    return success(decoded) and spec.success(decoded)
+
+
 def _decoded(metrics: Mapping[str, Any] | None) -> dict[str, Any] | None:
     if metrics is None:
         return None
@@ -171,11 +180,8 @@ def _fmt(x: float | None, digits: int = 3) -> str:
 def summary_markdown(summary: Mapping[str, Any]) -> str:
     """``summary.md``: a table of the cells."""
     crit = summary["success_criteria"]
-    parts = [f"distance >= {crit['distance_m']:g} m"]
-    if crit["no_fall"]:
-        parts.append("no fall")
-    if crit["not_stalled"]:
-        parts.append("not stalled")
+    # No fall and no stall are always required (freegait.metrics.success).
+    parts = ["no fall", "not stalled", f"distance >= {crit['distance_m']:g} m"]
     reps = summary["replicate_axes"]
     lines = [
         f"# Sweep `{summary['name']}`",
