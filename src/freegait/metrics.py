@@ -198,6 +198,28 @@ def longest_swing_s(log: EpisodeLog) -> float:
                  * _dt(log))
 
 
+def _tripod_speed(log: EpisodeLog) -> float | None:
+    """Stroke over swing time [m/s], when the log's metadata has both."""
+    stroke, swing_time = log.meta.get("stroke"), log.meta.get("swing_time")
+    if stroke is None or swing_time is None or float(swing_time) <= 0:
+        return None
+    return float(stroke) / float(swing_time)
+
+
+def tracking_errors(log: EpisodeLog, schedule: CommandSchedule) -> tuple[float, float]:
+    """Largest distance [m] from the commanded paths, and largest heading error [rad]."""
+    xy, yaw = log.body_xyz[:, :2], log.body_rpy[:, 2]
+    tracking, heading_err = 0.0, 0.0
+    for seg in segment_paths(log, schedule):
+        pts = xy[seg.first : seg.last + 1]
+        tracking = max(tracking, float(np.max(seg.distance(pts))))
+        ref_heading = seg.heading(pts)
+        if ref_heading is not None:
+            err = np.abs(wrap_angle(yaw[seg.first : seg.last + 1] - ref_heading))
+            heading_err = max(heading_err, float(np.max(err)))
+    return tracking, heading_err
+
+
 def compute_metrics(
     log: EpisodeLog, schedule: CommandSchedule, terrain: Any = None
 ) -> dict[str, Any]:
@@ -215,33 +237,18 @@ def compute_metrics(
     dt = log.meta.get("control_dt")
     sim_time = float(n * dt) if dt is not None else float(log.time[-1] if n else 0.0)
 
-    xy = log.body_xyz[:, :2]
-    yaw = log.body_rpy[:, 2]
     samples = _samples(log)
     distance = resampled_length(samples.xy)
     displacement = float(np.hypot(*(samples.xy[-1] - samples.xy[0]))) if n else 0.0
     yaw_change = float(samples.yaw[-1] - samples.yaw[0]) if n else 0.0
 
-    tracking, heading_err = 0.0, 0.0
-    for seg in segment_paths(log, schedule):
-        pts = xy[seg.first : seg.last + 1]
-        tracking = max(tracking, float(np.max(seg.distance(pts))))
-        ref_heading = seg.heading(pts)
-        if ref_heading is not None:
-            err = np.abs(wrap_angle(yaw[seg.first : seg.last + 1] - ref_heading))
-            heading_err = max(heading_err, float(np.max(err)))
-
+    tracking, heading_err = tracking_errors(log, schedule)
     fallen = np.asarray(log.fallen, dtype=bool)
     falls = int(np.count_nonzero(fallen & ~np.r_[False, fallen[:-1]])) if n else 0
     margin = np.asarray(log.margin, dtype=float)
     finite_margin = margin[np.isfinite(margin)]
 
-    stroke, swing_time = log.meta.get("stroke"), log.meta.get("swing_time")
-    tripod_speed = (
-        float(stroke) / float(swing_time)
-        if stroke is not None and swing_time is not None and float(swing_time) > 0
-        else None
-    )
+    tripod_speed = _tripod_speed(log)
     mean_speed = distance / sim_time if sim_time > 0 else 0.0
 
     longitudinal, energy, counts = support_margins(log, schedule)
