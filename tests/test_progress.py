@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from freegait.command import CommandSchedule, DrivingCommand
-from freegait.metrics import compute_metrics, success
+from freegait.metrics import compute_metrics, progress_ratios, success
 from freegait.progress import (
     DISTANCE_STEP_M,
     STALL_PROGRESS_M,
@@ -263,3 +263,17 @@ def test_success_of_computed_metrics() -> None:
     fallen[500:] = True
     assert not success(compute_metrics(make_log(xy, yaw, fallen=fallen),
                                        CommandSchedule.constant(arc)))
+
+
+def test_progress_ratios_compare_segments_of_two_runs() -> None:
+    cmds = (DrivingCommand(), DrivingCommand(0.0), DrivingCommand.stop())
+    schedule = CommandSchedule((0.0, 3.0, 5.0), cmds)
+    fast = compute_metrics(make_log(*_segment_log(cmds, (0.2, 0.3, 0.0), (300, 200, 100))),
+                           schedule)
+    slow = compute_metrics(make_log(*_segment_log(cmds, (0.1, 0.06, 0.0), (300, 200, 100))),
+                           schedule)
+    assert progress_ratios(slow, fast) == pytest.approx([0.5, 0.2, None])
+    assert progress_ratios(fast, slow)[:2] == pytest.approx([2.0, 5.0])
+    with pytest.raises(ValueError, match="different command segments"):
+        progress_ratios(slow, compute_metrics(make_log(np.zeros((10, 2)), np.zeros(10)),
+                                              STRAIGHT))

@@ -308,3 +308,21 @@ def success(metrics: Mapping[str, Any] | None) -> bool:
     if metrics is None:
         return False
     return metrics.get("falls", 0) == 0 and not metrics.get("stalled", False)
+
+
+def progress_ratios(
+    metrics: Mapping[str, Any], reference: Mapping[str, Any]
+) -> list[float | None]:
+    """Per command segment, achieved progress over that of a reference run of the same
+    scenario (e.g. MuJoCo over the kinematic simulator); None for segments that ask for no
+    motion or where the reference made none.
+    """
+    ours, theirs = metrics["segments"], reference["segments"]
+    if [s["index"] for s in ours] != [s["index"] for s in theirs]:
+        raise ValueError("progress_ratios: the runs have different command segments")
+    out: list[float | None] = []
+    for a, b in zip(ours, theirs, strict=True):
+        base = b["achieved_progress_m"]
+        moving = a["kind"] != "stop" and base is not None and base > 0.0
+        out.append(a["achieved_progress_m"] / base if moving else None)
+    return out
