@@ -227,23 +227,24 @@ def test_duty_factor_of_a_tripod_and_of_a_slower_gait() -> None:
 
 @pytest.mark.parametrize(
     ("moved", "yaw_moved", "stalled"),
-    [(0.0, 0.0, True), (0.045, 0.0, True), (0.055, 0.0, False), (0.0, 0.055 / L, False),
-     (0.03, 0.03 / L, False), (0.02, 0.02 / L, True)],
+    [(0.0, 0.0, True), (0.045, 0.0, True), (0.055, 0.0, False), (0.03, 0.12, True),
+     (0.0, 0.3, True)],
 )
 def test_stalled_when_the_last_four_seconds_progress_less_than_5cm(
     moved: float, yaw_moved: float, stalled: bool
 ) -> None:
-    T = 1000  # 10 s; the robot walks 1 m, then moves `moved` and turns in the last 4 s
+    T = 1000  # 10 s; the robot walks 1 m, then moves `moved` and yaws in the last 4 s
     x = np.r_[np.linspace(1 / 600, 1.0, 600), 1.0 + np.linspace(moved / 400, moved, 400)]
     yaw = np.r_[np.zeros(600), np.linspace(yaw_moved / 400, yaw_moved, 400)]
     log = make_log(np.column_stack([x, np.zeros(T)]), yaw)
     m = compute_metrics(log, CommandSchedule.constant(DrivingCommand()))
     assert m["stalled"] is stalled
-    # A window starting delta before 6 s progresses v delta + p (1 - delta / 4), with
-    # v = 1/6 m/s and p = moved + L yaw_moved: the stall reaches back while that is < 5 cm.
-    v, p = 1 / 6, moved + L * yaw_moved
+    # Yawing is no progress on a straight line. A window starting delta before 6 s
+    # progresses v delta + p (1 - delta / 4), with v = 1/6 m/s and p = moved (projected on
+    # the body's heading, cos(yaw) > 0.99): the stall reaches back while that is < 5 cm.
+    v, p = 1 / 6, moved
     delta = (0.05 - p) / (v - p / 4)
-    assert m["longest_stall_s"] == (pytest.approx(4.0 + delta, abs=1.5 * DT) if stalled else 0.0)
+    assert m["longest_stall_s"] == (pytest.approx(4.0 + delta, abs=2 * DT) if stalled else 0.0)
 
 
 def test_stops_and_zero_caps_ask_for_no_motion() -> None:

@@ -277,3 +277,17 @@ def test_progress_ratios_compare_segments_of_two_runs() -> None:
     with pytest.raises(ValueError, match="different command segments"):
         progress_ratios(slow, compute_metrics(make_log(np.zeros((10, 2)), np.zeros(10)),
                                               STRAIGHT))
+
+
+@pytest.mark.parametrize(("crab", "stalled"), [(0.0, True), (math.pi / 2, False)])
+def test_drift_the_command_did_not_ask_for_is_no_progress(crab: float, stalled: bool) -> None:
+    # Sliding 8 cm to the left and yawing 0.2 rad in 4 s: stalled when told to walk
+    # ahead; progress (about 8 cm of it) when told to crab to the left.
+    t = DT * np.arange(1, 401)
+    xy = np.column_stack([np.zeros(400), 0.02 * t])
+    m = compute_metrics(make_log(xy, 0.05 * t),
+                        CommandSchedule.constant(DrivingCommand(math.inf, crab)))
+    assert m["stalled"] is stalled
+    assert m["displacement_m"] == pytest.approx(0.08)
+    assert m["segments"][0]["achieved_progress_m"] == pytest.approx(0.08 * math.sin(crab),
+                                                                    abs=1e-12)

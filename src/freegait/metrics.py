@@ -131,7 +131,8 @@ def stall_metrics(log: EpisodeLog, schedule: CommandSchedule) -> dict[str, Any]:
     """``stall_time_s``, ``longest_stall_s`` [s] and ``stalled`` (see :mod:`freegait.progress`)."""
     length = characteristic_length_of(log)
     dt = _dt(log)
-    mask = stall_mask(_samples(log), _moving(log, schedule, length), dt, length)
+    twists = np.array([c.twist(length) for c in schedule.commands])
+    mask = stall_mask(_samples(log), twists, _moving(log, schedule, length), dt, length)
     longest = longest_run(mask) * dt
     return {
         "stall_time_s": float(np.count_nonzero(mask) * dt),

@@ -1,9 +1,10 @@
 """How far the body really got: a jitter-free distance, stalls, and progress per command.
 
 All three read the body pose in the ground plane, sampled at the pose after reset (when the
-log has it) and after every control tick. *Progress* between two poses is
-``|dxy| + L |dyaw|`` [m], with ``L`` the robot's characteristic length, so that turning on
-the spot counts like walking (README, "Metrics", has the same definitions for readers).
+log has it) and after every control tick. Progress is measured in the units of
+:meth:`DrivingCommand.twist`: metres along a line, ``L`` times the angle on a spot turn,
+with ``L`` the robot's characteristic length (README, "Metrics", has the same definitions
+for readers).
 
 - **Distance** (:func:`resampled_length`): the path length of the body centre resampled in
   space: a vertex every time the body gets :data:`DISTANCE_STEP_M` from the previous vertex,
@@ -11,11 +12,14 @@ the spot counts like walking (README, "Metrics", has the same definitions for re
   straight walk counts in full; an arc of radius ``R`` is shortened by the relative amount
   ``(step / 2R)^2 / 6`` (1e-3 at ``R = 0.4 m``).
 - **Stall** (:func:`stall_mask`): a sliding window of :data:`STALL_WINDOW_S` lying inside
-  moving commands (every tick of it under a command that lets the body move) whose progress
-  is below :data:`STALL_PROGRESS_M`. A window spanning several commands sums the progress
-  made under each, so going forward and then back counts as movement. A stretch of moving
-  commands shorter than the window is judged as one window, with the threshold scaled by its
-  length. The ticks covered by stalled windows are stalled.
+  moving commands (every tick of it under a command that lets the body move) in which the
+  body makes less than :data:`STALL_PROGRESS_M` of progress *along the commands in force*
+  (:func:`commanded_progress`, summed over the window's ticks): walking, arcing or turning
+  as asked counts (``|dxy|`` on a line, ``L |dyaw|`` on a spot turn), while drift the
+  command did not ask for (sliding sideways, yawing on a straight line) and motion back and
+  forth do not. A stretch of moving commands shorter than the window is judged as one
+  window, with the threshold scaled by its length. The ticks covered by stalled windows are
+  stalled.
 - **Segment progress** (:func:`segment_progress`): per command, progress along the command
   is ``s = |v| a + L^2 w dyaw``, with ``(v, w)`` the command's unit twist
   (``|v|^2 + L^2 w^2 = 1``), ``a`` the advance along the commanded path (along the ray, or
@@ -29,7 +33,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -97,36 +100,28 @@ def resampled_length(xy: Array, step: float = DISTANCE_STEP_M) -> float:
     return total + math.hypot(xs[-1] - ax, ys[-1] - ay)
 
 
-def _progress(samples: PoseSamples, i: Any, j: Any, length: float) -> Any:
-    d = samples.xy[j] - samples.xy[i]
-    return np.hypot(d[..., 0], d[..., 1]) + length * np.abs(samples.yaw[j] - samples.yaw[i])
+def commanded_progress(samples: PoseSamples, twists: Array, length: float) -> Array:
+    """Progress [m] along the command in force, per interval between samples.
 
+    The body's motion over each interval, ``(dx, dy)`` in the body frame at its start and
+    ``dyaw``, projected on the command's unit twist ``(vx, vy, w)`` with the metric of
+    :meth:`DrivingCommand.twist` (``|v|^2 + L^2 w^2``): ``vx dx + vy dy + L^2 w dyaw``.
+    Motion the command did not ask for (sliding sideways, yawing on a straight line) adds
+    nothing, and motion back and forth cancels.
 
-def window_progress(samples: PoseSamples, width: int, length: float) -> Array:
-    """Progress [m] of every window of ``width`` intervals, summed over its command pieces.
-
-    Entry ``a`` is the window from sample ``a`` to ``a + width``; where the command changes
-    inside it, the progress of each piece (between command changes) is added up.
+    Args:
+        samples: the poses.
+        twists: (K, 3) unit twist of every command index.
+        length: the characteristic length ``L`` [m].
     """
-    n = len(samples.command)
-    if width > n or width <= 0:
+    if len(samples.command) == 0:
         return np.zeros(0)
-    change = np.flatnonzero(samples.command[1:] != samples.command[:-1]) + 1
-    bounds = np.r_[0, change, n]  # sample indices where pieces start (and the last end)
-    full = _progress(samples, bounds[:-1], bounds[1:], length)
-    before = np.r_[0.0, np.cumsum(full)]  # progress of whole pieces before piece k
-    starts = np.arange(n - width + 1)
-    ends = starts + width
-    pa = np.searchsorted(bounds, starts, side="right") - 1  # piece of the first interval
-    pe = np.searchsorted(bounds, ends - 1, side="right") - 1  # piece of the last interval
-    same = pa == pe
-    out = np.where(same, _progress(samples, starts, ends, length), 0.0)
-    split = ~same
-    a, e, p, q = starts[split], ends[split], pa[split], pe[split]
-    head = _progress(samples, a, bounds[p + 1], length)
-    tail = _progress(samples, bounds[q], e, length)
-    out[split] = head + (before[q] - before[p + 1]) + tail
-    return out
+    d = np.diff(samples.xy, axis=0)
+    yaw = samples.yaw[:-1]
+    c, s = np.cos(yaw), np.sin(yaw)
+    dx, dy = c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]  # in the body frame
+    tw = np.asarray(twists, dtype=float)[samples.command]
+    return tw[:, 0] * dx + tw[:, 1] * dy + length * length * tw[:, 2] * np.diff(samples.yaw)
 
 
 def _runs(mask: NDArray[np.bool_]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
@@ -142,14 +137,15 @@ def longest_run(mask: NDArray[np.bool_]) -> int:
 
 
 def stall_mask(
-    samples: PoseSamples, moving: NDArray[np.bool_], dt: float, length: float,
+    samples: PoseSamples, twists: Array, moving: NDArray[np.bool_], dt: float, length: float,
     window_s: float = STALL_WINDOW_S, threshold: float = STALL_PROGRESS_M,
 ) -> NDArray[np.bool_]:
     """Which intervals between samples lie in a stalled window.
 
     Args:
         samples: the poses.
-        moving: per command index, whether that command lets the body move.
+        twists: (K, 3) unit twist of every command index.
+        moving: (K,) whether each command lets the body move.
         dt: time [s] between samples.
         length: the characteristic length ``L`` [m].
     """
@@ -158,22 +154,21 @@ def stall_mask(
     if n == 0:
         return np.zeros(0, dtype=bool)
     inside = np.asarray(moving, dtype=bool)[samples.command]
+    total = np.r_[0.0, np.cumsum(commanded_progress(samples, twists, length))]
     width = max(1, round(window_s / dt))
     blocked = np.r_[0, np.cumsum(~inside)]
     if width <= n:
         starts = np.arange(n - width + 1)
         ok = blocked[starts + width] == blocked[starts]
-        low = window_progress(samples, width, length) < threshold
+        low = total[starts + width] - total[starts] < threshold
         hit = starts[ok & low]
         np.add.at(stalled, hit, 1)
         np.add.at(stalled, hit + width, -1)
     for a, e in zip(*_runs(inside), strict=True):
-        if e - a < width:  # too short for a window: judged whole, threshold scaled
-            piece = PoseSamples(samples.xy[a : e + 1], samples.yaw[a : e + 1],
-                                samples.command[a:e], 0)
-            if window_progress(piece, e - a, length)[0] < threshold * (e - a) / width:
-                stalled[a] += 1
-                stalled[e] -= 1
+        # Too short for a window: judged whole, with the threshold scaled.
+        if e - a < width and total[e] - total[a] < threshold * (e - a) / width:
+            stalled[a] += 1
+            stalled[e] -= 1
     return np.cumsum(stalled)[:n] > 0
 
 

@@ -60,7 +60,7 @@ METRIC_HELP = {
     "deadlock_escapes": "escapes from a deadlock by trajectory-free balance",
     "duty_factor": "mean share of ticks in support",
     "stalled": "a stall of 3 s or more (longest_stall_s)",
-    "stall_time_s": "time in 4 s windows of moving commands with under 5 cm of progress",
+    "stall_time_s": "time in 4 s windows of moving commands with under 5 cm of progress along them",
     "longest_stall_s": "longest stretch of such windows",
     "catches": "catch-reflex firings",
     "swing_aborts": "swings aborted back to their lift-off point",
