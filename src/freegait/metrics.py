@@ -1,26 +1,15 @@
 """Episode metrics: what ``metrics.json`` holds, computed from the per-tick log.
 
-Every metric is measured over the whole episode, start transient included. The commanded
-path of each command segment starts from the body pose at which that command took effect
-(the pose logged on the tick before the segment's first tick; for the first segment the
-pose after reset, ``meta["initial_body_xyz"]`` / ``meta["initial_body_rpy"]``, when the log
-has it). From that pose ``(x0, y0, yaw0)`` the path is:
-
-- straight (``radius = +-inf``): the ray from ``(x0, y0)`` in world direction ``yaw0 + crab``;
-- arc: the circle of radius ``|radius|`` about the turning centre ``o`` (eq. 1) placed in the
-  world by the start pose;
-- turn on the spot (``radius = 0``) or a command that allows no motion (a stop): the point
-  ``(x0, y0)``.
-
-The heading the path asks for is ``yaw0`` on straight lines and stops, and ``yaw0`` plus the
-angle swept about the turning centre on arcs; spot turns ask for no particular heading and
-are left out of ``heading_error_max_rad``.
-"""
+Every metric is measured over the whole episode, start transient included. Tracking and
+heading errors are measured against each command segment's commanded path
+(:mod:`freegait.paths`; spot turns are left out of ``heading_error_max_rad``); distance,
+stalls and per-command progress are defined in :mod:`freegait.progress`. An episode is a
+success when it neither falls nor stalls (:func:`success`)."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -29,14 +18,27 @@ from numpy.typing import NDArray
 from freegait.command import CommandSchedule, DrivingCommand
 from freegait.geometry import wrap_angle
 from freegait.log import EpisodeLog
+from freegait.paths import (
+    SegmentPath,
+    can_move,
+    characteristic_length_of,
+    initial_pose,
+    segment_paths,
+)
+from freegait.progress import (
+    PoseSamples,
+    longest_run,
+    pose_samples,
+    resampled_length,
+    segment_progress,
+    stall_mask,
+)
 from freegait.stability import energy_margin, longitudinal_margin
 
 Array = NDArray[np.float64]
 
-#: Window [s] at the end of the episode over which ``stalled`` is judged.
-STALL_WINDOW_S = 3.0
-#: Movement [m] below which the robot counts as stalled (``|dxy| + L |dyaw|``).
-STALL_DISTANCE_M = 0.01
+#: ``stalled`` is ``longest_stall_s >= STALLED_AFTER_S`` [s].
+STALLED_AFTER_S = 3.0
 
 #: The keys of :func:`compute_metrics`, in output order.
 METRIC_KEYS = (
@@ -44,6 +46,7 @@ METRIC_KEYS = (
     "wall_time_s",
     "ticks",
     "distance_m",
+    "displacement_m",
     "mean_speed_mps",
     "yaw_change_rad",
     "tracking_error_max_m",
@@ -58,161 +61,18 @@ METRIC_KEYS = (
     "foothold_retries",
     "workspace_violations",
     "deadlock_escapes",
+    "catches",
+    "swing_aborts",
+    "longest_swing_s",
     "duty_factor",
     "stalled",
+    "stall_time_s",
+    "longest_stall_s",
     "commands",
     "tripod_speed_mps",
     "speed_fraction",
+    "segments",
 )
-
-
-@dataclass(frozen=True)
-class SegmentPath:
-    """The commanded path of one command segment, in the world ground plane.
-
-    Attributes:
-        index: the command's index in the schedule.
-        kind: ``"line"`` (a ray), ``"arc"`` (a circle) or ``"point"`` (spot turn or stop).
-        first, last: first and last log tick of the segment (inclusive).
-        start_xy: body centre [m] where the segment began.
-        start_yaw: body yaw [rad] where the segment began.
-        direction: unit world direction of the ray (``"line"``), else zeros.
-        centre: turning centre [m] in the world (``"arc"``), else ``start_xy``.
-        radius: circle radius [m] (``"arc"``), else 0.
-        spot_turn: the command turns on the spot (heading not tracked).
-    """
-
-    index: int
-    kind: str
-    first: int
-    last: int
-    start_xy: Array
-    start_yaw: float
-    direction: Array
-    centre: Array
-    radius: float
-    spot_turn: bool
-
-    def distance(self, xy: Array) -> Array:
-        """Closed-form distance [m] of points (k, 2) from this path."""
-        d = np.asarray(xy, dtype=float) - self.start_xy
-        if self.kind == "line":
-            along = np.maximum(d @ self.direction, 0.0)
-            return np.hypot(*(d - along[:, None] * self.direction).T)
-        if self.kind == "arc":
-            r = np.hypot(*(np.asarray(xy, dtype=float) - self.centre).T)
-            return np.abs(r - self.radius)
-        return np.hypot(*d.T)
-
-    def swept_angle(self, xy: Array) -> Array:
-        """Signed angle [rad] about the centre from the start point to each point (arcs)."""
-        a = self.start_xy - self.centre
-        b = np.asarray(xy, dtype=float) - self.centre
-        cross = a[0] * b[:, 1] - a[1] * b[:, 0]
-        dot = a[0] * b[:, 0] + a[1] * b[:, 1]
-        return np.arctan2(cross, dot)
-
-    def heading(self, xy: Array) -> Array | None:
-        """The path's heading [rad] at the points closest to ``xy``; None for spot turns."""
-        if self.spot_turn:
-            return None
-        if self.kind == "arc":
-            return self.start_yaw + self.swept_angle(xy)
-        return np.full(len(xy), self.start_yaw)
-
-
-def can_move(command: DrivingCommand, length: float, speed: float = math.inf) -> bool:
-    """Whether ``command`` lets the body move at all (a stop, or a zero cap, does not)."""
-    return command.progress_rate_limit(length, speed) > 0.0
-
-
-def _characteristic_length(log: EpisodeLog) -> float:
-    value = log.meta.get("characteristic_length")
-    if value is None:
-        raise ValueError("log.meta needs characteristic_length [m] for metrics")
-    return float(value)
-
-
-def _initial_pose(log: EpisodeLog) -> tuple[Array, float] | None:
-    xyz, rpy = log.meta.get("initial_body_xyz"), log.meta.get("initial_body_rpy")
-    if xyz is None or rpy is None:
-        return None
-    return np.asarray(xyz, dtype=float)[:2], float(rpy[2])
-
-
-def segment_paths(log: EpisodeLog, schedule: CommandSchedule) -> list[SegmentPath]:
-    """The commanded path of every command segment that appears in the log."""
-    length = _characteristic_length(log)
-    speed = float(log.meta.get("speed", math.inf))
-    xy = log.body_xyz[:, :2]
-    yaw = log.body_rpy[:, 2]
-    idx = np.asarray(log.command_index)
-    out: list[SegmentPath] = []
-    if len(idx) == 0:
-        return out
-    # Segment boundaries: wherever the command index changes.
-    starts = np.flatnonzero(np.r_[True, idx[1:] != idx[:-1]])
-    ends = np.r_[starts[1:] - 1, len(idx) - 1]
-    initial = _initial_pose(log)
-    for first, last in zip(starts, ends, strict=True):
-        k = int(idx[first])
-        cmd = schedule.commands[k]
-        if first > 0:
-            p0, yaw0 = xy[first - 1].copy(), float(yaw[first - 1])
-        elif initial is not None:
-            p0, yaw0 = initial
-        else:
-            p0, yaw0 = xy[0].copy(), float(yaw[0])
-        spot = cmd.radius == 0.0
-        zeros = np.zeros(2)
-        if not can_move(cmd, length, speed) or spot:
-            out.append(
-                SegmentPath(k, "point", int(first), int(last), p0, yaw0, zeros, p0, 0.0, spot)
-            )
-        elif math.isinf(cmd.radius):
-            heading = yaw0 + cmd.crab
-            direction = np.array([math.cos(heading), math.sin(heading)])
-            out.append(
-                SegmentPath(k, "line", int(first), int(last), p0, yaw0, direction, p0, 0.0, False)
-            )
-        else:
-            ox, oy = cmd.turning_centre
-            c, s = math.cos(yaw0), math.sin(yaw0)
-            centre = p0 + np.array([c * ox - s * oy, s * ox + c * oy])
-            out.append(
-                SegmentPath(
-                    k, "arc", int(first), int(last), p0, yaw0, zeros, centre, abs(cmd.radius), False
-                )
-            )
-    return out
-
-
-def _stalled(log: EpisodeLog, schedule: CommandSchedule, length: float) -> bool:
-    """True when every command of the last 3 s asked to move and the body moved < 1 cm.
-
-    Movement is ``|dxy| + length * |dyaw|`` between the pose at ``t_end - 3 s`` (or the pose
-    after reset, for shorter episodes) and the final pose, so turning on the spot counts.
-    """
-    t = log.time
-    if len(t) == 0:
-        return False
-    xy, yaw = log.body_xyz[:, :2], log.body_rpy[:, 2]
-    before = np.flatnonzero(t <= t[-1] - STALL_WINDOW_S + 1e-9)
-    if len(before):
-        ref = int(before[-1])
-        ref_xy, ref_yaw, window = xy[ref], float(yaw[ref]), slice(ref + 1, None)
-    else:
-        initial = _initial_pose(log)
-        ref_xy, ref_yaw = initial if initial is not None else (xy[0], float(yaw[0]))
-        window = slice(0, None)
-    speed = float(log.meta.get("speed", math.inf))
-    commands = {int(k) for k in log.command_index[window]}
-    if not all(can_move(schedule.commands[k], length, speed) for k in commands):
-        return False
-    dxy = float(np.hypot(*(xy[-1] - ref_xy)))
-    turned = np.unwrap(np.r_[ref_yaw, yaw[window]])
-    moved = dxy + length * abs(float(turned[-1] - turned[0]))
-    return moved < STALL_DISTANCE_M
 
 
 SUPPORT_HOLD_S = 0.03
@@ -250,6 +110,117 @@ def support_margins(log: EpisodeLog, schedule: CommandSchedule) -> tuple[Array, 
     return longitudinal, energy, counts
 
 
+def _dt(log: EpisodeLog) -> float:
+    dt = log.meta.get("control_dt")
+    if dt is not None:
+        return float(dt)
+    return float(log.time[1] - log.time[0]) if log.n_ticks > 1 else 0.01
+
+
+def _samples(log: EpisodeLog) -> PoseSamples:
+    return pose_samples(log.body_xyz[:, :2], log.body_rpy[:, 2], log.command_index,
+                        initial_pose(log))
+
+
+def _moving(log: EpisodeLog, schedule: CommandSchedule, length: float) -> NDArray[np.bool_]:
+    speed = float(log.meta.get("speed", math.inf))
+    return np.array([can_move(c, length, speed) for c in schedule.commands], dtype=bool)
+
+
+def stall_metrics(log: EpisodeLog, schedule: CommandSchedule) -> dict[str, Any]:
+    """``stall_time_s``, ``longest_stall_s`` [s] and ``stalled`` (see :mod:`freegait.progress`)."""
+    length = characteristic_length_of(log)
+    dt = _dt(log)
+    twists = np.array([c.twist(length) for c in schedule.commands])
+    mask = stall_mask(_samples(log), twists, _moving(log, schedule, length), dt, length)
+    longest = longest_run(mask) * dt
+    return {
+        "stall_time_s": float(np.count_nonzero(mask) * dt),
+        "longest_stall_s": float(longest),
+        "stalled": bool(longest >= STALLED_AFTER_S - 1e-9),
+    }
+
+
+def _advance(seg: SegmentPath, xy: Array, command: DrivingCommand) -> float:
+    """Signed advance [m] along the segment's commanded path at the last of ``xy`` (k, 2)."""
+    if seg.kind == "line":
+        return float((xy[-1] - seg.start_xy) @ seg.direction)
+    if seg.kind == "arc":
+        swept = np.unwrap(np.r_[0.0, seg.swept_angle(xy)])[-1]
+        return float(math.copysign(seg.radius, command.radius) * swept)
+    return 0.0
+
+
+def segments(log: EpisodeLog, schedule: CommandSchedule) -> list[dict[str, Any]]:
+    """Per command segment: what it asked for and what the body achieved (README, Metrics)."""
+    length = characteristic_length_of(log)
+    speed = float(log.meta.get("speed", math.inf))
+    dt = _dt(log)
+    xy, yaw = log.body_xyz[:, :2], log.body_rpy[:, 2]
+    out = []
+    for seg in segment_paths(log, schedule):
+        cmd = schedule.commands[seg.index]
+        pts = xy[seg.first : seg.last + 1]
+        turned = np.unwrap(np.r_[seg.start_yaw, yaw[seg.first : seg.last + 1]])
+        duration = (seg.last - seg.first + 1) * dt
+        got = segment_progress(cmd, length, speed, duration, _advance(seg, pts, cmd),
+                               pts[-1] - seg.start_xy, float(turned[-1] - turned[0]))
+        moving = can_move(cmd, length, speed)
+        out.append({
+            "index": seg.index,
+            "kind": "spot" if seg.spot_turn else (seg.kind if moving else "stop"),
+            "start_s": float(log.time[seg.first] - dt),
+            "duration_s": float(duration),
+            "commanded_displacement_m": got.commanded_displacement_m,
+            "commanded_yaw_rad": got.commanded_yaw_rad,
+            "achieved_displacement_m": got.achieved_displacement_m,
+            "achieved_yaw_rad": got.achieved_yaw_rad,
+            "asked_progress_m": got.asked_progress_m,
+            "achieved_progress_m": got.achieved_progress_m,
+            "progress_share": got.share,
+        })
+    return out
+
+
+def _last(values: Any) -> int | None:
+    """The final value of a cumulative counter, or None when the log lacks it."""
+    if values is None:
+        return None
+    return int(values[-1]) if len(values) else 0
+
+
+def longest_swing_s(log: EpisodeLog) -> float:
+    """Longest time [s] any leg spent out of support: from ``phase`` (non-zero) when
+    logged, else from ``stance`` (False)."""
+    swinging = np.asarray(log.phase) != 0 if log.phase is not None else ~np.asarray(log.stance)
+    if swinging.size == 0:
+        return 0.0
+    return float(max(longest_run(swinging[:, leg]) for leg in range(swinging.shape[1]))
+                 * _dt(log))
+
+
+def _tripod_speed(log: EpisodeLog) -> float | None:
+    """Stroke over swing time [m/s], when the log's metadata has both."""
+    stroke, swing_time = log.meta.get("stroke"), log.meta.get("swing_time")
+    if stroke is None or swing_time is None or float(swing_time) <= 0:
+        return None
+    return float(stroke) / float(swing_time)
+
+
+def tracking_errors(log: EpisodeLog, schedule: CommandSchedule) -> tuple[float, float]:
+    """Largest distance [m] from the commanded paths, and largest heading error [rad]."""
+    xy, yaw = log.body_xyz[:, :2], log.body_rpy[:, 2]
+    tracking, heading_err = 0.0, 0.0
+    for seg in segment_paths(log, schedule):
+        pts = xy[seg.first : seg.last + 1]
+        tracking = max(tracking, float(np.max(seg.distance(pts))))
+        ref_heading = seg.heading(pts)
+        if ref_heading is not None:
+            err = np.abs(wrap_angle(yaw[seg.first : seg.last + 1] - ref_heading))
+            heading_err = max(heading_err, float(np.max(err)))
+    return tracking, heading_err
+
+
 def compute_metrics(
     log: EpisodeLog, schedule: CommandSchedule, terrain: Any = None
 ) -> dict[str, Any]:
@@ -264,42 +235,21 @@ def compute_metrics(
         terrain: the terrain, if known; adds ``terrain_kind``.
     """
     n = log.n_ticks
-    length = _characteristic_length(log)
     dt = log.meta.get("control_dt")
     sim_time = float(n * dt) if dt is not None else float(log.time[-1] if n else 0.0)
 
-    xy = log.body_xyz[:, :2]
-    yaw = log.body_rpy[:, 2]
-    initial = _initial_pose(log)
-    if initial is not None:
-        xy_path = np.vstack([initial[0][None, :], xy])
-        yaw_path = np.r_[initial[1], yaw]
-    else:
-        xy_path, yaw_path = xy, yaw
-    distance = float(np.sum(np.hypot(*np.diff(xy_path, axis=0).T))) if len(xy_path) > 1 else 0.0
-    unwrapped = np.unwrap(yaw_path) if len(yaw_path) else yaw_path
-    yaw_change = float(unwrapped[-1] - unwrapped[0]) if len(unwrapped) else 0.0
+    samples = _samples(log)
+    distance = resampled_length(samples.xy)
+    displacement = float(np.hypot(*(samples.xy[-1] - samples.xy[0]))) if n else 0.0
+    yaw_change = float(samples.yaw[-1] - samples.yaw[0]) if n else 0.0
 
-    tracking, heading_err = 0.0, 0.0
-    for seg in segment_paths(log, schedule):
-        pts = xy[seg.first : seg.last + 1]
-        tracking = max(tracking, float(np.max(seg.distance(pts))))
-        ref_heading = seg.heading(pts)
-        if ref_heading is not None:
-            err = np.abs(wrap_angle(yaw[seg.first : seg.last + 1] - ref_heading))
-            heading_err = max(heading_err, float(np.max(err)))
-
+    tracking, heading_err = tracking_errors(log, schedule)
     fallen = np.asarray(log.fallen, dtype=bool)
     falls = int(np.count_nonzero(fallen & ~np.r_[False, fallen[:-1]])) if n else 0
     margin = np.asarray(log.margin, dtype=float)
     finite_margin = margin[np.isfinite(margin)]
 
-    stroke, swing_time = log.meta.get("stroke"), log.meta.get("swing_time")
-    tripod_speed = (
-        float(stroke) / float(swing_time)
-        if stroke is not None and swing_time is not None and float(swing_time) > 0
-        else None
-    )
+    tripod_speed = _tripod_speed(log)
     mean_speed = distance / sim_time if sim_time > 0 else 0.0
 
     longitudinal, energy, counts = support_margins(log, schedule)
@@ -308,11 +258,13 @@ def compute_metrics(
         kept = values[counts]
         return float(np.min(kept)) if kept.size else None
 
+    stall = stall_metrics(log, schedule)
     metrics: dict[str, Any] = {
         "sim_time_s": sim_time,
         "wall_time_s": float(log.meta.get("wall_time_s", 0.0)),
         "ticks": int(n),
         "distance_m": distance,
+        "displacement_m": displacement,
         "mean_speed_mps": mean_speed,
         "yaw_change_rad": yaw_change,
         "tracking_error_max_m": tracking,
@@ -328,14 +280,50 @@ def compute_metrics(
         "foothold_retries": int(log.retries[-1]) if n else 0,
         "workspace_violations": int(np.count_nonzero(log.violation)),
         "deadlock_escapes": int(log.escapes[-1]) if n else 0,
+        "catches": _last(log.catches),
+        "swing_aborts": _last(log.aborts),
+        "longest_swing_s": longest_swing_s(log),
         "duty_factor": float(np.mean(log.stance)) if n else 0.0,
-        "stalled": bool(_stalled(log, schedule, length)),
+        "stalled": stall["stalled"],
+        "stall_time_s": stall["stall_time_s"],
+        "longest_stall_s": stall["longest_stall_s"],
         "commands": len(schedule.commands),
         "tripod_speed_mps": tripod_speed,
         "speed_fraction": (
             mean_speed / tripod_speed if tripod_speed is not None and tripod_speed > 0 else None
         ),
+        "segments": segments(log, schedule),
     }
     if terrain is not None and hasattr(terrain, "kind"):
         metrics["terrain_kind"] = str(terrain.kind)
     return metrics
+
+
+def success(metrics: Mapping[str, Any] | None) -> bool:
+    """Whether an episode succeeded: no fall and no stall.
+
+    Every success rate (tests, sweeps, results) is this; ``metrics`` may come from
+    :func:`compute_metrics` or from a ``metrics.json`` (None, e.g. a failed run, is not a
+    success).
+    """
+    if metrics is None:
+        return False
+    return metrics.get("falls", 0) == 0 and not metrics.get("stalled", False)
+
+
+def progress_ratios(
+    metrics: Mapping[str, Any], reference: Mapping[str, Any]
+) -> list[float | None]:
+    """Per command segment, achieved progress over that of a reference run of the same
+    scenario (e.g. MuJoCo over the kinematic simulator); None for segments that ask for no
+    motion or where the reference made none.
+    """
+    ours, theirs = metrics["segments"], reference["segments"]
+    if [s["index"] for s in ours] != [s["index"] for s in theirs]:
+        raise ValueError("progress_ratios: the runs have different command segments")
+    out: list[float | None] = []
+    for a, b in zip(ours, theirs, strict=True):
+        base = b["achieved_progress_m"]
+        moving = a["kind"] != "stop" and base is not None and base > 0.0
+        out.append(a["achieved_progress_m"] / base if moving else None)
+    return out

@@ -19,8 +19,8 @@ from freegait.errors import ConfigError
 from freegait.geometry import matrix_to_rpy
 from freegait.log import EpisodeLog, LogRecorder
 from freegait.metrics import can_move, compute_metrics
-from freegait.progress import progress_bar
 from freegait.scenario import Scenario
+from freegait.terminal_progress import progress_bar
 
 #: Episodes expected to take longer than this [s] of wall time get a progress bar.
 PROGRESS_AFTER_S = 3.0
