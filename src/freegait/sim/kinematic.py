@@ -9,6 +9,8 @@ vertical projection leaving the support polygon.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -54,7 +56,14 @@ class KinematicSimulator:
         self._time = 0.0
         self._violation = False
         self._action = None
+        self._yaw_rate = 0.0
+        self._refresh()
         self._ready = True
+
+    def _refresh(self) -> None:
+        """What observe() and truth() read, computed once per change of the state."""
+        self._feet_in_body = transform_points(invert_transform(self._body), self._feet)
+        self._roll, self._pitch, _ = matrix_to_rpy(self._body[:3, :3])
 
     def _check(self) -> None:
         if not self._ready:
@@ -62,13 +71,13 @@ class KinematicSimulator:
 
     def observe(self) -> Sensors:
         self._check()
-        roll, pitch, _ = matrix_to_rpy(self._body[:3, :3])
         return Sensors(
             time=self._time,
-            feet_in_body=transform_points(invert_transform(self._body), self._feet),
+            feet_in_body=self._feet_in_body.copy(),
             contact=self._contact.copy(),
-            roll=roll,
-            pitch=pitch,
+            roll=self._roll,
+            pitch=self._pitch,
+            yaw_rate=self._yaw_rate,
         )
 
     def apply(self, action: Action) -> None:
@@ -80,6 +89,8 @@ class KinematicSimulator:
         action = self._action
         if action is not None:
             self._move(action)
+        else:
+            self._yaw_rate = 0.0
         # Time as a whole number of ticks, so that command switches land on the right tick.
         self._ticks += 1
         self._time = self._ticks * self.dt
@@ -87,12 +98,14 @@ class KinematicSimulator:
     def _move(self, action: Action) -> None:
         targets = np.asarray(action.feet_in_body, dtype=float)
         planted = self._contact & action.stance
+        before = self._body
         if planted.sum() >= 3:
             world = self._feet[planted]
             body = targets[planted]
             wc, bc = world.mean(axis=0), body.mean(axis=0)
             r = _kabsch(world - wc, body - bc)
             self._body = homogeneous(r, wc - r @ bc)
+        self._yaw_rate = _yaw_rate(before[:3, :3], self._body[:3, :3], self.dt)
         free = ~planted
         moved = transform_points(self._body, targets[free])
         ground = self.terrain.ground_height(moved[:, 0], moved[:, 1])
@@ -100,16 +113,15 @@ class KinematicSimulator:
         moved[:, 2] = np.where(touching, ground, moved[:, 2])
         self._feet[free] = moved
         self._contact[free] = touching
-        feet_in_body = transform_points(invert_transform(self._body), self._feet)
-        outside = self.robot.workspaces.excess(feet_in_body) > _WORKSPACE_TOL
+        self._refresh()
+        outside = self.robot.workspaces.excess(self._feet_in_body) > _WORKSPACE_TOL
         self._violation = bool(
             np.any(~action.reachable) or np.any(outside & self._contact & action.stance)
         )
 
     def truth(self) -> GroundTruth:
         self._check()
-        feet_in_body = transform_points(invert_transform(self._body), self._feet)
-        q, _ = self.robot.ik(feet_in_body)
+        q, _ = self.robot.ik(self._feet_in_body)
         com = transform_points(self._body, self.robot.com_in_body(q))
         margin = static_margin(com, self._feet[self._contact])
         return GroundTruth(
@@ -127,5 +139,27 @@ class KinematicSimulator:
 def _kabsch(world: Array, body: Array) -> Array:
     """Rotation R minimising sum |world_i - R body_i|^2 for centred point sets (Kabsch)."""
     u, _, vt = np.linalg.svd(body.T @ world)
-    d = np.sign(np.linalg.det(vt.T @ u.T))
+    # det(vt.T u.T) is +-1 (orthogonal factors): its sign on plain floats.
+    d = 1.0 if _det3((vt.T @ u.T).tolist()) > 0.0 else -1.0
     return vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+
+
+def _det3(m: list[list[float]]) -> float:
+    """Determinant of a 3x3 matrix given as nested lists."""
+    (a, b, c), (d, e, f), (g, h, i) = m
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+
+
+def _yaw_rate(before: Array, after: Array, dt: float) -> float:
+    """Rate [rad/s] of the rotation ``after @ before.T`` about the world vertical.
+
+    The world-frame rotation vector of the tick's rotation, z component, over ``dt``: exact
+    for a rotation at a constant rate about a fixed axis during the tick.
+    """
+    m = (after @ before.T).tolist()
+    cos_angle = min(1.0, max(-1.0, 0.5 * (m[0][0] + m[1][1] + m[2][2] - 1.0)))
+    angle = math.acos(cos_angle)
+    sine = math.sin(angle)
+    # angle / (2 sin angle) -> 1/2 as the rotation vanishes (series below 1e-4 rad).
+    scale = 0.5 * (1.0 + angle * angle / 6.0) if angle < 1e-4 else 0.5 * angle / sine
+    return scale * (m[1][0] - m[0][1]) / dt

@@ -7,6 +7,7 @@ stones) over the whole plane. The surface under and between the holes comes from
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -19,6 +20,9 @@ from freegait.terrain.base import DEFAULT_HOLE_DEPTH, DEFAULT_START_CLEAR_RADIUS
 from freegait.terrain.fields import flat, rough
 
 BASE_KINDS = ("flat", "rough")
+
+#: Queries of at most this many points (a robot's feet) take the plain-float path.
+SMALL_QUERY = 16
 
 
 def _resolve_base(base: object, seed: int, start_clear_radius: float) -> Terrain:
@@ -95,6 +99,18 @@ class ForbiddenCellsTerrain(_LatticeTerrain):
         self._set("_tile", tile)
         self._set("_inv_cell", 1.0 / c)
 
+    def _solid_few(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The cell lookup on plain floats (the same cells as the array path)."""
+        inv, n, hole = self._inv_cell, self._n, self._hole
+        try:
+            flags = [not hole[math.floor(b * inv) % n, math.floor(a * inv) % n]
+                     for a, b in zip(x.ravel().tolist(), y.ravel().tolist(), strict=True)]
+        except (ValueError, OverflowError):  # NaN or inf: the array path's answer
+            i = np.floor(x * inv).astype(np.intp) % n
+            j = np.floor(y * inv).astype(np.intp) % n
+            return ~hole[j, i]
+        return np.array(flags, dtype=bool).reshape(x.shape)
+
     @property
     def holes(self) -> np.ndarray:
         """Hole table, ``holes[j, i]`` for cell ``[i c, (i+1) c) x [j c, (j+1) c)`` (read-only)."""
@@ -106,9 +122,12 @@ class ForbiddenCellsTerrain(_LatticeTerrain):
         return self._tile
 
     def _solid(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        i = np.floor(x * self._inv_cell).astype(np.intp) % self._n
-        j = np.floor(y * self._inv_cell).astype(np.intp) % self._n
-        ok = ~self._hole[j, i]
+        if x.size <= SMALL_QUERY:
+            ok = self._solid_few(x, y)
+        else:
+            i = np.floor(x * self._inv_cell).astype(np.intp) % self._n
+            j = np.floor(y * self._inv_cell).astype(np.intp) % self._n
+            ok = ~self._hole[j, i]
         if self.base.has_holes:
             ok &= self.base._solid(x, y)
         return ok

@@ -123,17 +123,17 @@ class RoughTerrain(Terrain):
         return self.period / self._n
 
     def _surface(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        # x and y go through the index and weight steps as one array: half the NumPy calls,
+        # which is what a query of a few feet costs. Each element meets the same operations
+        # as when x and y went separately, so the heights are bit for bit the same.
+        m = x.size
         n: int = self._n
-        u = x * self._inv_dx
-        v = y * self._inv_dx
-        iu = np.floor(u)
-        iv = np.floor(v)
-        ix = (iu.astype(np.intp)[..., None] + _CR_OFFSETS) % n
-        iy = (iv.astype(np.intp)[..., None] + _CR_OFFSETS) % n
-        wx = ((u - iu)[..., None] ** _POWERS) @ _CR
-        wy = ((v - iv)[..., None] ** _POWERS) @ _CR
-        vals = self._grid[iy[..., :, None], ix[..., None, :]]
-        return np.einsum("...i,...ij,...j->...", wy, vals, wx)
+        uv = np.concatenate((x.ravel(), y.ravel())) * self._inv_dx
+        iuv = np.floor(uv)
+        idx = (iuv.astype(np.intp)[:, None] + _CR_OFFSETS) % n
+        w = ((uv - iuv)[:, None] ** _POWERS) @ _CR
+        vals = self._grid[idx[m:, :, None], idx[:m, None, :]]
+        return np.einsum("...i,...ij,...j->...", w[m:], vals, w[:m]).reshape(x.shape)
 
 
 @dataclass(frozen=True, kw_only=True)
