@@ -268,3 +268,39 @@ def test_tripod_stance_and_swing_contact():
         sim.apply(_hold(robot, feet))
         sim.step()
     assert np.all(sim.observe().contact)
+
+
+def test_gyro_yaw_rate_matches_the_body_yaw_change():
+    robot = builtin_robot("hexapod")
+    sim = MujocoSimulator(robot, make_terrain("flat"), region=SMALL)
+    sim.reset(robot.references_in_body)
+    yaws, rates = [], []
+    for k in range(150):
+        # Feet targets rotated about the body's vertical: the body yaws back and forth.
+        a = 0.15 * math.sin(2 * math.pi * k * sim.dt)
+        c, s = math.cos(a), math.sin(a)
+        feet = robot.references_in_body @ np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+        sim.apply(_hold(robot, feet))
+        sim.step()
+        yaws.append(matrix_to_rpy(sim.truth().body_to_world[:3, :3])[2])
+        rates.append(sim.observe().yaw_rate)
+    # Central differences of the true yaw against the gyro's reading at the middle tick.
+    fd = (np.array(yaws[2:]) - np.array(yaws[:-2])) / (2 * sim.dt)
+    mid = np.array(rates[1:-1])
+    assert np.max(np.abs(mid)) > 0.3
+    assert np.max(np.abs(fd - mid)) < 0.05 * np.max(np.abs(mid))
+
+
+@pytest.mark.parametrize("kind", ["rough", "forbidden_cells", "slope", "steps"])
+def test_ground_ceiling_bounds_the_terrain(kind):
+    robot = builtin_robot("hexapod")
+    terrain = make_terrain(kind, seed=3) if kind in ("rough", "forbidden_cells") \
+        else make_terrain(kind)
+    if kind == "forbidden_cells":
+        terrain = make_terrain(kind, seed=3, base={"kind": "rough", "amplitude": 0.03})
+    sim = MujocoSimulator(robot, terrain, region=SMALL)
+    xs = np.linspace(SMALL[0], SMALL[1], 801)
+    ys = np.linspace(SMALL[2], SMALL[3], 801)
+    top = float(np.max(terrain.height(xs[None, :], ys[:, None])))
+    assert top <= sim._ground_ceiling
+    assert sim._ground_ceiling - top < 0.06  # and it is a tight bound

@@ -464,3 +464,51 @@ def test_frozen() -> None:
         t.amplitude = 0.1  # type: ignore[misc]
     with pytest.raises(ValueError):
         t.grid[0, 0] = 1.0
+
+
+@pytest.mark.parametrize("kind", ["rough", "forbidden_cells", "stepping_stones"])
+def test_few_point_queries_equal_batch_queries_bit_for_bit(kind: str) -> None:
+    # The simulators ask for a robot's feet (a few points, plain-float paths); the same
+    # points inside one large query (array paths) must give the very same bits.
+    t = make_terrain(kind, seed=4) if kind != "forbidden_cells" else make_terrain(
+        kind, seed=4, density=0.4, cell=0.05,
+        base={"kind": "rough", "amplitude": 0.02, "wavelength": 0.4, "seed": 4})
+    rng = np.random.default_rng(11)
+    x = rng.uniform(-25.0, 25.0, 4000)
+    y = rng.uniform(-25.0, 25.0, 4000)
+    whole = {f: getattr(t, f)(x, y) for f in ("height", "ground_height", "surface", "solid")}
+    for start, size in ((0, 1), (1, 2), (3, 3), (6, 6), (12, 8), (20, 16), (36, 17)):
+        part = slice(start, start + size)
+        for f, want in whole.items():
+            got = getattr(t, f)(x[part], y[part])
+            assert got.tobytes() == want[part].tobytes(), (f, size)
+    # Strided columns of a (k, 3) array, as the simulators pass them.
+    feet = np.stack([x[:6], y[:6], np.zeros(6)], axis=1)
+    assert t.ground_height(feet[:, 0], feet[:, 1]).tobytes() == whole["ground_height"][:6].tobytes()
+
+
+def test_rough_surface_matches_catmull_rom_by_hand() -> None:
+    # Independent evaluation: separable Catmull-Rom on the node table, one point at a time.
+    t = rough(seed=2, amplitude=0.03, wavelength=0.3)
+    grid, h, n = t.grid, t.spacing, t.grid.shape[0]
+
+    def weights(f: float) -> list[float]:
+        return [0.5 * (-f + 2 * f * f - f**3), 0.5 * (2 - 5 * f * f + 3 * f**3),
+                0.5 * (f + 4 * f * f - 3 * f**3), 0.5 * (-f * f + f**3)]
+
+    rng = np.random.default_rng(5)
+    for x, y in rng.uniform(-7.0, 7.0, (200, 2)):
+        i, j = math.floor(x / h), math.floor(y / h)
+        wx, wy = weights(x / h - i), weights(y / h - j)
+        want = sum(wy[b] * wx[a] * grid[(j + b - 1) % n, (i + a - 1) % n]
+                   for a in range(4) for b in range(4))
+        assert float(t.surface(x, y)) == pytest.approx(want, abs=1e-12)
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered in cast:RuntimeWarning")
+def test_cells_few_point_path_with_non_finite_points() -> None:
+    t = forbidden_cells(seed=1, density=0.5)
+    x = np.array([0.0, np.nan, 1.0])
+    y = np.array([0.0, 0.0, np.inf])
+    big_x, big_y = np.resize(x, 40), np.resize(y, 40)
+    assert t.solid(x, y).tolist() == t.solid(big_x, big_y)[:3].tolist()

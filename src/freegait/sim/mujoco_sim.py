@@ -127,6 +127,8 @@ class MujocoSimulator:
         )
         self._touch_adr = np.array([m.sensor_adr[m.sensor(f"{n}_touch").id] for n in names])
         self._quat_adr = int(m.sensor_adr[m.sensor("imu_quat").id])
+        self._gyro_adr = int(m.sensor_adr[m.sensor("imu_gyro").id])
+        self._ground_ceiling = _ground_ceiling(m, self._terrain_geom)
         self._foot_sites = np.array([m.site(f"{n}_foot").id for n in names])
         root = m.joint("root")
         self._root_qpos = int(m.jnt_qposadr[root.id])
@@ -166,7 +168,8 @@ class MujocoSimulator:
         self._reset_done = True
 
     def observe(self) -> Sensors:
-        """Sensor readings: encoders -> FK, touch sensors -> contact, IMU -> roll, pitch."""
+        """Sensor readings: encoders -> FK, touch sensors -> contact, IMU -> roll, pitch and
+        the gyro's rate about the world vertical (body rates rotated by the IMU attitude)."""
         self._require_reset()
         d = self.data
         q = d.sensordata[self._jpos_adr].reshape(-1, 3)
@@ -175,12 +178,14 @@ class MujocoSimulator:
         mat = np.empty(9)
         mujoco.mju_quat2Mat(mat, quat / np.linalg.norm(quat))
         roll, pitch, _ = matrix_to_rpy(mat.reshape(3, 3))
+        wx, wy, wz = d.sensordata[self._gyro_adr:self._gyro_adr + 3].tolist()
         return Sensors(
             time=float(d.time),
             feet_in_body=self.robot.fk(q),
             contact=touch > self.contact_threshold,
             roll=roll,
             pitch=pitch,
+            yaw_rate=float(mat[6] * wx + mat[7] * wy + mat[8] * wz),
         )
 
     def apply(self, action: Action) -> None:
@@ -261,9 +266,20 @@ class MujocoSimulator:
         x0, x1, y0, y1 = self.region
         if not (x0 <= x <= x1 and y0 <= y <= y1):
             return True
+        return self._collapsed(x, y, z) or self.tilt() > self.tilt_limit \
+            or self.body_touches_ground()
+
+    def _collapsed(self, x: float, y: float, z: float) -> bool:
+        """Body centre lower than ``collapse_fraction`` of the standing height over the ground.
+
+        The terrain is asked only when the body is that low over the highest ground there is
+        (the heightfield's ceiling), which it is almost never while walking.
+        """
+        low = self.collapse_fraction * self.robot.standing_height
+        if z - self._ground_ceiling >= low:
+            return False
         ground = float(np.asarray(self.terrain.height(x, y)))  # type: ignore[attr-defined]
-        collapsed = z - ground < self.collapse_fraction * self.robot.standing_height
-        return collapsed or self.tilt() > self.tilt_limit or self.body_touches_ground()
+        return z - ground < low
 
     def joint_positions(self) -> Array:
         """True joint angles (n, 3) [rad]."""
@@ -277,6 +293,19 @@ class MujocoSimulator:
     def _require_reset(self) -> None:
         if not self._reset_done:
             raise SimulationError("call reset(feet_in_body) before using the simulator")
+
+
+#: Allowance [m] above the highest heightfield sample for ground between the samples
+#: (interpolation overshoot, a slope rising past the last sample).
+_CEILING_ALLOWANCE = 0.05
+
+
+def _ground_ceiling(model: mujoco.MjModel, terrain_geom: int) -> float:
+    """An upper bound [m] on the terrain's height anywhere in the heightfield's region."""
+    hfield = int(model.geom_dataid[terrain_geom])
+    # Heights are geom z + elevation * data, the data normalised to [0, 1] by the compiler.
+    top = float(model.geom_pos[terrain_geom][2]) + float(model.hfield_size[hfield][2])
+    return top + _CEILING_ALLOWANCE
 
 
 __all__ = ["MujocoSimulator"]
