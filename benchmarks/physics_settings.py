@@ -6,8 +6,9 @@ and prints one Markdown row per setting::
 
     MUJOCO_GL=egl .venv/bin/python benchmarks/physics_settings.py [--episodes 30] [--duration 6]
 
-Speed is the physics-only real-time factor (simulated time over the wall time spent in
-``MujocoSimulator.step``), so the controller's cost does not blur the comparison.
+Speed is the physics-only real-time factor: simulated time over the CPU time spent in
+``MujocoSimulator.step`` (CPU time, so that other work on a shared machine does not blur the
+comparison, and only the physics, so that the controller's cost does not).
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ density = 0.15
 seed = {seed}
 base = {{ kind = "rough", amplitude = 0.02, wavelength = 0.4, seed = {seed} }}
 [mujoco]
-region = [-1.5, 2.5, -2.0, 2.0]
+region = [-1.0, 2.0, -1.5, 1.5]
 physics_dt = {physics_dt}
 hfield_resolution = {hfield}
 [[commands]]
@@ -53,7 +54,6 @@ SETTINGS: dict[str, tuple[float, float, dict[str, Any]]] = {
     "5 ms, Newton 50, elliptic, 1 cm": (0.005, 0.01, {}),
     "2 ms, Newton 10, elliptic, 1 cm": (0.002, 0.01, {"iterations": 10, "ls_iterations": 10}),
     "2 ms, CG 50, elliptic, 1 cm": (0.002, 0.01, {"solver": mujoco.mjtSolver.mjSOL_CG}),
-    "2 ms, PGS 50, elliptic, 1 cm": (0.002, 0.01, {"solver": mujoco.mjtSolver.mjSOL_PGS}),
     "2 ms, Newton 50, pyramidal, 1 cm": (0.002, 0.01, {"cone": mujoco.mjtCone.mjCONE_PYRAMIDAL}),
     "2 ms, Newton 50, elliptic, 2 cm": (0.002, 0.02, {}),
     "4 ms, Newton 10, pyramidal, 2 cm": (
@@ -80,9 +80,9 @@ def _instrument() -> None:
             setattr(self.model.opt, name, value)
 
     def timed_step(self: Any) -> None:
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         step(self)
-        _Clock.physics_s += time.perf_counter() - t0
+        _Clock.physics_s += time.process_time() - t0
 
     cls.__init__ = timed_init  # type: ignore[method-assign]
     cls.step = timed_step  # type: ignore[method-assign]

@@ -291,16 +291,25 @@ def test_gyro_yaw_rate_matches_the_body_yaw_change():
     assert np.max(np.abs(fd - mid)) < 0.05 * np.max(np.abs(mid))
 
 
-@pytest.mark.parametrize("kind", ["rough", "forbidden_cells", "slope", "steps"])
-def test_ground_ceiling_bounds_the_terrain(kind):
+@pytest.mark.parametrize("kind", ["rough", "forbidden_cells", "slope", "steps", "flat"])
+def test_ground_ceiling_bounds_the_terrain_nearby(kind):
     robot = builtin_robot("hexapod")
-    terrain = make_terrain(kind, seed=3) if kind in ("rough", "forbidden_cells") \
-        else make_terrain(kind)
-    if kind == "forbidden_cells":
-        terrain = make_terrain(kind, seed=3, base={"kind": "rough", "amplitude": 0.03})
+    terrain = {
+        "rough": make_terrain("rough", seed=3, amplitude=0.03),
+        "forbidden_cells": make_terrain("forbidden_cells", seed=3,
+                                        base={"kind": "rough", "amplitude": 0.03}),
+        "slope": make_terrain("slope", angle=0.9, start_distance=0.2),
+        "steps": make_terrain("steps", height=0.04, depth=0.05),
+        "flat": make_terrain("flat", height=0.1),
+    }[kind]
     sim = MujocoSimulator(robot, terrain, region=SMALL)
-    xs = np.linspace(SMALL[0], SMALL[1], 801)
-    ys = np.linspace(SMALL[2], SMALL[3], 801)
-    top = float(np.max(terrain.height(xs[None, :], ys[:, None])))
-    assert top <= sim._ground_ceiling
-    assert sim._ground_ceiling - top < 0.06  # and it is a tight bound
+    ceiling, reach = sim._ceiling, 0.5 * math.hypot(robot.body_length, robot.body_width)
+    xs = np.linspace(SMALL[0], SMALL[1], 601)
+    heights = terrain.height(xs[None, :], xs[:, None])
+    rng = np.random.default_rng(0)
+    for x, y in rng.uniform(-0.9, 0.9, (300, 2)):
+        near = np.hypot(xs[None, :] - x, xs[:, None] - y) <= reach
+        top = float(np.max(heights[near]))
+        assert top <= ceiling.at(x, y), (x, y)
+        assert ceiling.at(x, y) - top < 0.25 + 0.1 * (kind == "slope")  # a useful bound
+    assert ceiling.at(5.0, 0.0) == math.inf

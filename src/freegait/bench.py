@@ -5,11 +5,11 @@ optionally writes as JSON) their figures together with the machine they ran on. 
 are noisy, so every figure is a median, a spread (10-90 %), or a ratio of times measured in
 the same run; nothing here asserts a speed.
 
-The representative episode is the default hexapod on rough ground (2 cm) strewn with
-forbidden cells (density 0.15), driven by sudden random command changes every 0.5-2 s
-(:func:`random_commands`, a seeded :class:`numpy.random.Generator`). Each control tick of
-the loop (the same loop as :func:`freegait.run.run_episode`: sense, control, act, step,
-ground truth) is timed phase by phase with :func:`time.perf_counter_ns`.
+The representative episode and its timed loop are in :mod:`freegait.bench_episode`; the
+rendering and memory benchmarks in :mod:`freegait.bench_render` and
+:mod:`freegait.bench_memory`. The figures compared across versions are also written flat at
+the top of the JSON document (:func:`headline`). Figures are wall-clock unless named
+``cpu``; on a machine shared with other work the CPU-time figures are the steadier ones.
 
 Extension point: :data:`BENCHMARKS` maps a name to a function ``(BenchConfig) -> dict`` of
 JSON-serialisable figures; decorate a function with :func:`register` to add one (a sweep
@@ -19,11 +19,9 @@ benchmark, episodes per second with 1 and all workers, goes there).
 from __future__ import annotations
 
 import json
-import math
 import os
 import platform
 import sys
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,10 +29,14 @@ from typing import Any
 
 import numpy as np
 
-from freegait.interface import Observation
-
-#: Phases of a control tick, timed separately.
-PHASES = ("observe", "control", "apply", "step", "truth")
+from freegait.bench_episode import (
+    PHASES,
+    TickTimes,
+    bare_physics,
+    random_commands,
+    representative_scenario_text,
+    timed_episode,
+)
 
 
 @dataclass(frozen=True)
@@ -75,124 +77,6 @@ def register(name: str) -> Callable[[BenchFunction], BenchFunction]:
     return wrap
 
 
-def random_commands(rng: np.random.Generator, duration: float,
-                    interval: tuple[float, float] = (0.5, 2.0)) -> list[dict[str, Any]]:
-    """Sudden command changes every ``interval`` seconds: straight with a random crab,
-    arcs of either side, turns on the spot, and twists; as scenario ``[[commands]]`` tables."""
-    out: list[dict[str, Any]] = []
-    t = 0.0
-    while t < duration:
-        kind = int(rng.integers(4))
-        if kind == 0:
-            crab = float(rng.uniform(-math.pi, math.pi))
-            cmd: dict[str, Any] = {"radius": math.inf, "crab": crab}
-        elif kind == 1:
-            side = 1.0 if rng.random() < 0.5 else -1.0
-            cmd = {"radius": side * float(rng.uniform(0.3, 1.5)),
-                   "crab": float(rng.uniform(-0.5, 0.5))}
-        elif kind == 2:
-            cmd = {"radius": 0.0 if rng.random() < 0.5 else -0.0}
-        else:
-            cmd = {"vx": float(rng.uniform(-0.2, 0.3)), "vy": float(rng.uniform(-0.2, 0.2)),
-                   "wz": float(rng.uniform(-0.5, 0.5))}
-        out.append({"t": round(t, 3), **cmd})
-        t += float(rng.uniform(*interval))
-    return out
-
-
-def _toml_value(v: Any) -> str:
-    if isinstance(v, float):
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        if v == 0.0 and math.copysign(1.0, v) < 0:
-            return "-0.0"
-        return repr(v)
-    return repr(v)
-
-
-def representative_scenario_text(sim: str, duration: float, seed: int = 0) -> str:
-    """The benchmark episode as scenario TOML (see the module docstring)."""
-    rng = np.random.default_rng(seed)
-    lines = [
-        f"duration = {duration!r}",
-        f'sim = "{sim}"',
-        f"seed = {seed}",
-        "[terrain]",
-        'kind = "forbidden_cells"',
-        "cell = 0.05",
-        "density = 0.15",
-        f'base = {{ kind = "rough", amplitude = 0.02, wavelength = 0.4, seed = {seed} }}',
-        "[mujoco]",
-        "region = [-4.0, 4.0, -4.0, 4.0]",
-        "[initial]",
-        'feet = "random"',
-    ]
-    for cmd in random_commands(rng, duration):
-        lines.append("[[commands]]")
-        lines.extend(f"{k} = {_toml_value(v)}" for k, v in cmd.items())
-    return "\n".join(lines) + "\n"
-
-
-@dataclass(frozen=True)
-class TickTimes:
-    """Per-tick phase times [s] of one timed episode (arrays of shape (ticks,))."""
-
-    phases: dict[str, np.ndarray]
-    wall: float
-    sim_time: float
-    ticks: int
-    falls: int
-
-    @property
-    def total(self) -> np.ndarray:
-        return sum(self.phases.values())  # type: ignore[return-value]
-
-
-def timed_episode(sim_kind: str, duration: float, seed: int = 0) -> TickTimes:
-    """Run the representative episode, timing each phase of every tick."""
-    from freegait.controller import FreeGaitController
-    from freegait.run import make_simulator
-    from freegait.scenario import load_scenario
-
-    scenario = load_scenario(representative_scenario_text(sim_kind, duration, seed))
-    robot = scenario.build_robot()
-    terrain = scenario.build_terrain()
-    sim = make_simulator(scenario, robot, terrain)
-    controller = FreeGaitController(robot, scenario.controller)
-    sim.reset(scenario.initial_feet(robot))
-    controller.reset(sim.observe())
-    schedule = scenario.schedule
-    n = scenario.n_ticks
-    times = {p: np.zeros(n) for p in PHASES}
-    clock = time.perf_counter_ns
-    falls = 0
-    was_fallen = False
-    start = clock()
-    for k in range(n):
-        t0 = clock()
-        sensors = sim.observe()
-        t1 = clock()
-        command = schedule.commands[schedule.index_at(sensors.time)]
-        action = controller.step(Observation(sensors, command))
-        t2 = clock()
-        sim.apply(action)
-        t3 = clock()
-        sim.step()
-        t4 = clock()
-        truth = sim.truth()
-        t5 = clock()
-        times["observe"][k] = t1 - t0
-        times["control"][k] = t2 - t1
-        times["apply"][k] = t3 - t2
-        times["step"][k] = t4 - t3
-        times["truth"][k] = t5 - t4
-        falls += int(truth.fallen and not was_fallen)
-        was_fallen = bool(truth.fallen)
-    wall = (clock() - start) * 1e-9
-    return TickTimes({p: v * 1e-9 for p, v in times.items()}, wall, n * scenario.control_dt,
-                     n, falls)
-
-
 def _spread_us(x: np.ndarray) -> dict[str, float]:
     p10, p50, p90 = np.percentile(x, [10, 50, 90])
     return {"median_us": float(p50 * 1e6), "p10_us": float(p10 * 1e6),
@@ -223,9 +107,12 @@ def _loop_figures(ep: TickTimes) -> dict[str, Any]:
         "ticks": ep.ticks,
         "sim_time_s": ep.sim_time,
         "wall_time_s": ep.wall,
+        "cpu_time_s": ep.cpu,
         "ticks_per_s": ep.ticks / ep.wall,
+        "ticks_per_cpu_s": ep.ticks / ep.cpu,
         "real_time_factor": ep.sim_time / ep.wall,
         "controller_share": float(ep.phases["control"].sum() / ep.wall),
+        "log_share": float(ep.phases["log"].sum() / ep.wall),
         "falls": ep.falls,
     }
 
@@ -235,22 +122,32 @@ def bench_kinematic(cfg: BenchConfig) -> dict[str, Any]:
     """Whole-loop ticks per second of the kinematic simulator, and its own cost per tick."""
     ep = _episode("kinematic", cfg.kinematic_duration, cfg.seed)
     own = ep.phases["observe"] + ep.phases["apply"] + ep.phases["step"] + ep.phases["truth"]
-    return {**_loop_figures(ep), "sim_cost_per_tick": _spread_us(own)}
+    return {**_loop_figures(ep), "sim_cost_per_tick": _spread_us(own),
+            "log_cost_per_tick": _spread_us(ep.phases["log"])}
 
 
 @register("mujoco")
 def bench_mujoco(cfg: BenchConfig) -> dict[str, Any]:
-    """MuJoCo real-time factor without video, and the controller's share of the wall time."""
+    """MuJoCo real-time factor without video, the controller's share of the wall time, and
+    the bare physics loop of the same model replaying the same run's servo targets."""
     import importlib.util
 
     if importlib.util.find_spec("mujoco") is None:
         return {"skipped": "mujoco is not installed"}
     ep = _episode("mujoco", cfg.mujoco_duration, cfg.seed)
+    assert ep.controls is not None
+    bare_wall, bare_cpu, _ = bare_physics(cfg.mujoco_duration, cfg.seed, ep.controls)
     return {
         **_loop_figures(ep),
         "physics_share": float(ep.phases["step"].sum() / ep.wall),
         "step_cost_per_tick": _spread_us(ep.phases["step"]),
         "controller_cost_per_tick": _spread_us(ep.phases["control"]),
+        "simulator_cost_per_tick": _spread_us(
+            ep.phases["observe"] + ep.phases["apply"] + ep.phases["truth"]),
+        "physics_only_wall_time_s": bare_wall,
+        "physics_only_real_time_factor": ep.sim_time / bare_wall,
+        "loop_over_physics": bare_wall / ep.wall,
+        "loop_over_physics_cpu": bare_cpu / ep.cpu,
     }
 
 
@@ -278,16 +175,58 @@ def machine() -> dict[str, Any]:
     return {"cpu": cpu, "cores": cores, "platform": platform.platform(), **versions}
 
 
+def _register_siblings() -> None:
+    """The benchmarks that live in their own modules, registered explicitly."""
+    from freegait.bench_memory import bench_memory
+    from freegait.bench_render import bench_render
+
+    BENCHMARKS.setdefault("render", bench_render)
+    BENCHMARKS.setdefault("memory", bench_memory)
+
+
+def headline(results: dict[str, Any]) -> dict[str, Any]:
+    """The figures compared across versions, flat (None where a benchmark did not run)."""
+
+    def get(name: str, *path: str) -> Any:
+        value: Any = results.get(name)
+        for key in path:
+            if not isinstance(value, dict) or key not in value:
+                return None
+            value = value[key]
+        return value
+
+    sweep_workers = get("sweep", "workers")
+    return {
+        "controller_us_median": get("controller", "median_us"),
+        "kinematic_ticks_per_s": get("kinematic", "ticks_per_s"),
+        "kinematic_sim_us_median": get("kinematic", "sim_cost_per_tick", "median_us"),
+        "mujoco_real_time_factor": get("mujoco", "real_time_factor"),
+        "mujoco_physics_only_real_time_factor": get("mujoco", "physics_only_real_time_factor"),
+        "mujoco_loop_over_physics": get("mujoco", "loop_over_physics"),
+        "render_fps": get("render", "frames_per_s"),
+        "sweep_speedup_2_workers": get("sweep", "speedup") if sweep_workers == 2 else None,
+        "log_bytes_per_sim_min": get("memory", "log_file_bytes_per_min"),
+        "peak_memory_bytes_per_sim_min": get("memory", "peak_memory_bytes_per_min"),
+        "compile_time_s": 0.0,  # nothing is compiled at run time (no JIT)
+    }
+
+
 def run_benchmarks(cfg: BenchConfig, names: list[str] | None = None,
                    log: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """Run the benchmarks (all registered, or ``names``) and return the JSON document."""
+    """Run the benchmarks (all registered, or ``names``) and return the JSON document.
+
+    The document's top level holds :func:`headline`'s figures beside the machine and the
+    full results; wall-clock figures include whatever else the machine was doing (the CPU
+    time of the loops is reported beside them).
+    """
+    _register_siblings()
     results: dict[str, Any] = {}
     for name in names or list(BENCHMARKS):
         if log is not None:
             log(f"running {name} ...")
         results[name] = BENCHMARKS[name](cfg)
     _CACHE.clear()
-    return {"quick": cfg.quick, "seed": cfg.seed, "machine": machine(),
+    return {"quick": cfg.quick, "seed": cfg.seed, **headline(results), "machine": machine(),
             "benchmarks": results}
 
 
@@ -318,6 +257,22 @@ def format_results(doc: dict[str, Any]) -> str:
                          f"({j['ticks_per_s']:.0f} ticks/s); controller "
                          f"{100 * j['controller_share']:.0f} %, physics "
                          f"{100 * j['physics_share']:.0f} % of the wall time")
+    if "mujoco" in b and "physics_only_real_time_factor" in b["mujoco"]:
+        j = b["mujoco"]
+        lines.append(f"mujoco bare physics, same model and run: "
+                     f"{j['physics_only_real_time_factor']:.1f}x real time; whole loop / "
+                     f"physics {j['loop_over_physics']:.2f} (CPU time: "
+                     f"{j['loop_over_physics_cpu']:.2f})")
+    if "render" in b and "frames_per_s" in b["render"]:
+        r = b["render"]
+        lines.append(f"render: {r['frames_per_s']:.1f} frames/s at {r['width']}x{r['height']} "
+                     f"with overlays, encoding included ({r['frames']} frames)")
+    if "memory" in b:
+        mem = b["memory"]
+        lines.append(f"memory: log {mem['log_file_bytes_per_min'] / 1e6:.2f} MB per simulated "
+                     f"minute on disk, peak memory +{mem['peak_memory_bytes_per_min'] / 1e6:.1f} "
+                     f"MB per simulated minute; a 1-hour kinematic episode ~"
+                     f"{mem['one_hour_peak_estimate_bytes'] / 1e9:.2f} GB peak")
     if "sweep" in b:
         w = b["sweep"]
         lines.append(f"sweep: {w['episodes_per_s_1_worker']:.2f} episodes/s with 1 worker, "
@@ -325,7 +280,7 @@ def format_results(doc: dict[str, Any]) -> str:
                      f"(x{w['speedup']:.2f}); {w['episodes']} episodes of "
                      f"{w['episode_duration_s']:g} s")
     for name, value in b.items():
-        if name not in ("controller", "kinematic", "mujoco", "sweep"):
+        if name not in ("controller", "kinematic", "mujoco", "sweep", "render", "memory"):
             lines.append(f"{name}: {json.dumps(value)}")
     return "\n".join(lines)
 
@@ -349,8 +304,10 @@ __all__ = [
     "PHASES",
     "BenchConfig",
     "TickTimes",
+    "bare_physics",
     "bench_command",
     "format_results",
+    "headline",
     "machine",
     "random_commands",
     "register",

@@ -90,6 +90,7 @@ class MujocoSimulator:
             )
         self.contact_threshold = _positive("sim.contact_threshold", contact_threshold)
         self.tilt_limit = _positive("sim.tilt_limit", tilt_limit)
+        self._cos_tilt_limit = math.cos(self.tilt_limit)
         self.collapse_fraction = _positive("sim.collapse_fraction", collapse_fraction)
         if not isinstance(settle_time, (int, float)) or not math.isfinite(settle_time) \
                 or settle_time < 0:
@@ -128,7 +129,7 @@ class MujocoSimulator:
         self._touch_adr = np.array([m.sensor_adr[m.sensor(f"{n}_touch").id] for n in names])
         self._quat_adr = int(m.sensor_adr[m.sensor("imu_quat").id])
         self._gyro_adr = int(m.sensor_adr[m.sensor("imu_gyro").id])
-        self._ground_ceiling = _ground_ceiling(m, self._terrain_geom)
+        self._ceiling = GroundCeiling(m, self._terrain_geom, _box_reach(robot))
         self._foot_sites = np.array([m.site(f"{n}_foot").id for n in names])
         root = m.joint("root")
         self._root_qpos = int(m.jnt_qposadr[root.id])
@@ -252,7 +253,7 @@ class MujocoSimulator:
     def body_touches_ground(self) -> bool:
         """Whether the body box is in contact with the terrain."""
         d = self.data
-        if d.ncon == 0:
+        if d.ncon == 0 or self._box_clear():
             return False
         pairs = d.contact.geom[: d.ncon]
         return bool(np.any(
@@ -260,14 +261,23 @@ class MujocoSimulator:
             | ((pairs[:, 1] == self._torso_geom) & (pairs[:, 0] == self._terrain_geom))
         ))
 
+    def _box_clear(self) -> bool:
+        """Whether the body box's lowest corner is above the highest ground around it."""
+        x, y, z = self.data.xpos[self._torso].tolist()
+        r = self.data.xmat[self._torso].tolist()
+        hx, hy, hz = self.model.geom_size[self._torso_geom].tolist()
+        drop = abs(r[6]) * hx + abs(r[7]) * hy + abs(r[8]) * hz
+        return z - drop > self._ceiling.at(x, y)
+
     def fallen(self) -> bool:
         """Body on the ground, tilted beyond ``tilt_limit``, collapsed, or off the region."""
-        x, y, z = self.data.xpos[self._torso]
+        x, y, z = self.data.xpos[self._torso].tolist()
         x0, x1, y0, y1 = self.region
         if not (x0 <= x <= x1 and y0 <= y <= y1):
             return True
-        return self._collapsed(x, y, z) or self.tilt() > self.tilt_limit \
-            or self.body_touches_ground()
+        # tilt > tilt_limit, as the body z axis's vertical component (no arccos per tick)
+        tilted = float(self.data.xmat[self._torso][8]) < self._cos_tilt_limit
+        return self._collapsed(x, y, z) or tilted or self.body_touches_ground()
 
     def _collapsed(self, x: float, y: float, z: float) -> bool:
         """Body centre lower than ``collapse_fraction`` of the standing height over the ground.
@@ -276,7 +286,7 @@ class MujocoSimulator:
         (the heightfield's ceiling), which it is almost never while walking.
         """
         low = self.collapse_fraction * self.robot.standing_height
-        if z - self._ground_ceiling >= low:
+        if z - self._ceiling.at(x, y) >= low:
             return False
         ground = float(np.asarray(self.terrain.height(x, y)))  # type: ignore[attr-defined]
         return z - ground < low
@@ -295,17 +305,58 @@ class MujocoSimulator:
             raise SimulationError("call reset(feet_in_body) before using the simulator")
 
 
-#: Allowance [m] above the highest heightfield sample for ground between the samples
-#: (interpolation overshoot, a slope rising past the last sample).
-_CEILING_ALLOWANCE = 0.05
+#: Allowance [m] above the heightfield's samples for the ground between them (interpolation
+#: overshoot, a slope rising past a sample: 1 cm samples of a 60 degree slope differ by 1.7 cm).
+CEILING_ALLOWANCE = 0.02
+#: Side [m] of the blocks over which :class:`GroundCeiling` takes the highest sample.
+CEILING_BLOCK = 0.1
 
 
-def _ground_ceiling(model: mujoco.MjModel, terrain_geom: int) -> float:
-    """An upper bound [m] on the terrain's height anywhere in the heightfield's region."""
-    hfield = int(model.geom_dataid[terrain_geom])
-    # Heights are geom z + elevation * data, the data normalised to [0, 1] by the compiler.
-    top = float(model.geom_pos[terrain_geom][2]) + float(model.hfield_size[hfield][2])
-    return top + _CEILING_ALLOWANCE
+class GroundCeiling:
+    """Upper bounds [m] of the ground near any point, from the model's heightfield.
+
+    The samples are max-pooled over blocks of :data:`CEILING_BLOCK`, then over the blocks
+    within ``reach`` [m] of each block, plus :data:`CEILING_ALLOWANCE`: ``at(x, y)`` bounds
+    the ground within ``reach`` of ``(x, y)``, so the fall tests ask the terrain (or scan
+    the contacts) only when the body is actually low.
+    """
+
+    def __init__(self, model: mujoco.MjModel, terrain_geom: int, reach: float) -> None:
+        hid = int(model.geom_dataid[terrain_geom])
+        nrow, ncol = int(model.hfield_nrow[hid]), int(model.hfield_ncol[hid])
+        sx, sy, elevation, _ = (float(v) for v in model.hfield_size[hid])
+        gx, gy, gz = (float(v) for v in model.geom_pos[terrain_geom])
+        adr = int(model.hfield_adr[hid])
+        heights = gz + elevation * model.hfield_data[adr:adr + nrow * ncol].reshape(nrow, ncol)
+        res = 2.0 * sx / max(ncol - 1, 1)
+        k = max(1, round(CEILING_BLOCK / res))
+        rows, cols = -(-nrow // k), -(-ncol // k)
+        padded = np.full((rows * k, cols * k), -np.inf)
+        padded[:nrow, :ncol] = heights
+        blocks = padded.reshape(rows, k, cols, k).max(axis=(1, 3))
+        spread = math.ceil(reach / (k * res)) + 1
+        wide = np.pad(blocks, spread, constant_values=-np.inf)
+        top = np.full_like(blocks, -np.inf)
+        for dj in range(2 * spread + 1):
+            for di in range(2 * spread + 1):
+                top = np.maximum(top, wide[dj:dj + rows, di:di + cols])
+        self._top = (top + CEILING_ALLOWANCE).tolist()
+        self._x0, self._y0 = gx - sx, gy - sy
+        self._inv = 1.0 / (k * res)
+        self._rows, self._cols = rows, cols
+
+    def at(self, x: float, y: float) -> float:
+        """An upper bound [m] of the ground within ``reach`` of ``(x, y)`` (+inf off the field)."""
+        i = math.floor((x - self._x0) * self._inv)
+        j = math.floor((y - self._y0) * self._inv)
+        if 0 <= i < self._cols and 0 <= j < self._rows:
+            return float(self._top[j][i])
+        return math.inf
 
 
-__all__ = ["MujocoSimulator"]
+def _box_reach(robot: RobotModel) -> float:
+    """Horizontal reach [m] of the body box from its centre (half its diagonal)."""
+    return 0.5 * math.hypot(robot.body_length, robot.body_width)
+
+
+__all__ = ["GroundCeiling", "MujocoSimulator"]
