@@ -74,6 +74,11 @@ class VideoRecorder:
         quality: ffmpeg quality 0-10 (imageio-ffmpeg's scale). Default 7.
         shadows: render shadows. Off by default: with Mesa's software renderer they cost
             about 2.5x.
+        antialias: multisamples per pixel of the offscreen buffer (MuJoCo's
+            ``offsamples``). 0 by default: with a software renderer 4x multisampling more
+            than doubles the cost of a frame (docs/performance.md).
+        preset: x264 speed preset; ``veryfast`` encodes several times faster than x264's
+            default at a slightly larger file for the same quality.
         progress: progress bar on stderr while rendering at :meth:`close`: True always,
             False never, None when there are at least ``PROGRESS_FRAMES`` frames.
     """
@@ -94,6 +99,8 @@ class VideoRecorder:
         poster_name: str = "poster.png",
         quality: float = 7.0,
         shadows: bool = False,
+        antialias: int = 0,
+        preset: str = "veryfast",
         progress: bool | None = None,
     ) -> None:
         self.width = _check_size("video.width", width)
@@ -108,17 +115,23 @@ class VideoRecorder:
         self.poster_path = self.out_dir / poster_name
         self.poster_time = poster_time
         self.quality = float(quality)
+        if not isinstance(antialias, int) or isinstance(antialias, bool) or antialias < 0:
+            raise ConfigError("video.antialias", f"must be an integer >= 0, got {antialias!r}")
+        self.preset = str(preset)
 
         model = sim.model
         vis = model.vis.global_
         vis.offwidth = max(int(vis.offwidth), self.width)
         vis.offheight = max(int(vis.offheight), self.height)
+        model.vis.quality.offsamples = antialias
         # The drawn terrain: a fine patch that follows the robot over a coarse far field
         # (freegait.sim.mujoco_model.VisualTerrain); placed before the context uploads it.
         self._view, self._far = visual_terrain(model, sim.terrain)
         self._patch_centre = np.array(sim.data.xpos[model.body("torso").id][:2], dtype=float)
         place_visual_patch(model, sim.terrain, self._view, self._far, *self._patch_centre)
         self._renderer = mujoco.Renderer(model, height=self.height, width=self.width)
+        # One frame buffer for the whole video: rendering writes into it, ffmpeg reads it.
+        self._frame = np.empty((self.height, self.width, 3), dtype=np.uint8)
         self.camera = mujoco.MjvCamera()
         self.camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
         self.camera.trackbodyid = model.body("torso").id
@@ -146,7 +159,7 @@ class VideoRecorder:
     # ---- rendering ------------------------------------------------------------------------
     def render(self, direction: ArrayLike | float | None = None,
                support: ArrayLike | None = None) -> NDArray[np.uint8]:
-        """Render the current state now: an (height, width, 3) uint8 RGB frame.
+        """Render the current state now: a new (height, width, 3) uint8 RGB frame.
 
         Args:
             direction: commanded direction of motion in the body frame: a crab angle [rad]
@@ -154,7 +167,7 @@ class VideoRecorder:
             support: the supporting legs, an (n,) bool mask (drawn as the convex hull of
                 those feet), or (k, 3) world points of the support polygon.
         """
-        return self._render(self.sim.data, direction, support)
+        return self._render(self.sim.data, direction, support).copy()
 
     def _render(self, data: Any, direction: ArrayLike | float | None,
                 support: ArrayLike | None) -> NDArray[np.uint8]:
@@ -165,7 +178,7 @@ class VideoRecorder:
             self._draw_arrow(data, direction)
         if support is not None:
             self._draw_support(data, support)
-        return r.render().copy()
+        return r.render(out=self._frame)
 
     def _follow_patch(self, data: Any) -> None:
         """Move the fine terrain patch under the robot once it has walked a quarter of it."""
@@ -283,7 +296,7 @@ class VideoRecorder:
                 frame = self._render(data, direction, support)
                 self._write(frame)
                 if k == self._poster_index:
-                    self._poster = frame
+                    self._poster = frame.copy()
                 if bar is not None:
                     bar.update(1)
         finally:
@@ -302,10 +315,10 @@ class VideoRecorder:
                 str(self._tmp_video), (self.width, self.height), fps=self.fps,
                 codec="libx264", pix_fmt_in="rgb24", pix_fmt_out="yuv420p",
                 quality=self.quality, macro_block_size=2,
-                output_params=["-movflags", "+faststart"],
+                output_params=["-movflags", "+faststart", "-preset", self.preset],
             )
             self._writer.send(None)
-        self._writer.send(np.ascontiguousarray(frame))
+        self._writer.send(frame)
         self._frames += 1
 
     @property
