@@ -313,3 +313,41 @@ def test_ground_ceiling_bounds_the_terrain_nearby(kind):
         assert top <= ceiling.at(x, y), (x, y)
         assert ceiling.at(x, y) - top < 0.25 + 0.1 * (kind == "slope")  # a useful bound
     assert ceiling.at(5.0, 0.0) == math.inf
+
+
+def test_foot_loads_carry_the_weight_when_standing():
+    robot = builtin_robot("hexapod")
+    sim = MujocoSimulator(robot, make_terrain("flat"), region=SMALL)
+    sim.reset(robot.references_in_body)
+    for _ in range(50):
+        sim.apply(_hold(robot))
+        sim.step()
+    weight = float(np.sum(sim.model.body_mass)) * 9.81
+    loads = sim.foot_loads()
+    assert np.all(loads > sim.contact_threshold)
+    assert loads.sum() == pytest.approx(weight, rel=0.02)
+    assert np.all(sim.truth().contact)
+
+
+def test_a_lifted_foot_supports_for_the_hold_time_only():
+    from freegait.sim.mujoco_sim import SUPPORT_HOLD
+
+    robot = builtin_robot("hexapod")
+    sim = MujocoSimulator(robot, make_terrain("flat"), region=SMALL)
+    sim.reset(robot.references_in_body)
+    feet = robot.references_in_body.copy()
+    feet[0, 2] += 0.04  # lift L1 (the others hold the body)
+    lifted_at = None
+    for _ in range(30):
+        sim.apply(_hold(robot, feet))
+        sim.step()
+        loaded = sim.foot_loads()[0] > sim.contact_threshold
+        if lifted_at is None and not loaded:
+            lifted_at = sim.data.time
+        if lifted_at is not None:
+            since = sim.data.time - lifted_at
+            # Unloaded since `since`: it supports while its last load is within the hold.
+            assert sim.truth().contact[0] == (since + sim.dt <= SUPPORT_HOLD + 1e-9)
+    assert lifted_at is not None
+    assert not sim.truth().contact[0] and np.all(sim.truth().contact[1:])
+

@@ -1,7 +1,10 @@
 """The MuJoCo simulator: the robot model on a terrain heightfield, position-servoed joints.
 
 The controller sees only the sensors (joint encoders through forward kinematics, foot touch
-sensors, IMU attitude); the ground truth (:meth:`MujocoSimulator.truth`) is for metrics.
+sensors, IMU attitude and gyro); the ground truth (:meth:`MujocoSimulator.truth`) is for
+metrics. Its support polygon is made of the feet that bear load through any contact (a foot
+pressed against a hole's wall included, which the sole's touch sensor does not feel), held
+for :data:`SUPPORT_HOLD` after the load goes so a touch-down bounce is not a loss of support.
 The model itself is described in :mod:`freegait.sim.mujoco_model`.
 
 Determinism: MuJoCo is deterministic for a given model, initial state and control sequence
@@ -131,6 +134,11 @@ class MujocoSimulator:
         self._gyro_adr = int(m.sensor_adr[m.sensor("imu_gyro").id])
         self._ceiling = GroundCeiling(m, self._terrain_geom, _box_reach(robot))
         self._foot_sites = np.array([m.site(f"{n}_foot").id for n in names])
+        # Leg index of each geom that is a foot sphere, -1 for every other geom.
+        self._leg_of_geom = np.full(m.ngeom, -1, dtype=np.intp)
+        self._leg_of_geom[[m.geom(f"{n}_foot").id for n in names]] = np.arange(len(names))
+        self._force = np.zeros(6)
+        self._loaded_at = np.full(len(names), -math.inf)
         root = m.joint("root")
         self._root_qpos = int(m.jnt_qposadr[root.id])
         self._action: Action | None = None
@@ -165,6 +173,8 @@ class MujocoSimulator:
             mujoco.mj_step(m, d)
         d.time = 0.0
         mujoco.mj_forward(m, d)
+        self._loaded_at = np.full(self.robot.n_legs, -math.inf)
+        self._note_loads()
         self._action = None
         self._reset_done = True
 
@@ -208,6 +218,7 @@ class MujocoSimulator:
             mujoco.mj_step(m, d)
         if not np.all(np.isfinite(d.qpos)):
             raise SimulationError(f"MuJoCo state diverged at t = {d.time:.3f} s")
+        self._note_loads()
 
     def truth(self) -> GroundTruth:
         """Ground truth of the current state."""
@@ -215,7 +226,7 @@ class MujocoSimulator:
         d = self.data
         pose = self.body_to_world()
         feet = d.site_xpos[self._foot_sites].copy()
-        contact = d.sensordata[self._touch_adr] > self.contact_threshold
+        contact = self.supporting()
         com = d.subtree_com[self._torso].copy()
         margin = static_margin(com, feet[contact]) if np.any(contact) else -math.inf
         feet_in_body = (feet - pose[:3, 3]) @ pose[:3, :3]
@@ -237,6 +248,33 @@ class MujocoSimulator:
             fallen=self.fallen(),
             workspace_violation=violation,
         )
+
+    # ---- support in the ground truth ------------------------------------------------------
+    def foot_loads(self) -> Array:
+        """Normal force [N] each foot sphere bears on the terrain now, through any of its
+        contacts: the sole, or its side pressed against a hole's wall or rim."""
+        m, d = self.model, self.data
+        loads = np.zeros(self.robot.n_legs)
+        if d.ncon == 0:
+            return loads
+        geom = d.contact.geom[: d.ncon]
+        legs = self._leg_of_geom[geom]
+        on_terrain = (geom == self._terrain_geom)[:, ::-1]  # the other geom is the terrain
+        leg = np.where(on_terrain & (legs >= 0), legs, -1).max(axis=1)
+        for i in np.flatnonzero(leg >= 0).tolist():
+            mujoco.mj_contactForce(m, d, i, self._force)
+            loads[leg[i]] += self._force[0]
+        return loads
+
+    def supporting(self) -> NDArray[np.bool_]:
+        """Feet that support the robot in the ground truth: those that carried more than
+        ``contact_threshold`` of load at this control tick or at one within the last
+        :data:`SUPPORT_HOLD` seconds, so a touch-down bounce is no loss of support."""
+        return float(self.data.time) - self._loaded_at <= SUPPORT_HOLD + 1e-9
+
+    def _note_loads(self) -> None:
+        loaded = self.foot_loads() > self.contact_threshold
+        self._loaded_at[loaded] = float(self.data.time)
 
     # ---- extras ---------------------------------------------------------------------------
     def body_to_world(self) -> Array:
@@ -305,6 +343,10 @@ class MujocoSimulator:
             raise SimulationError("call reset(feet_in_body) before using the simulator")
 
 
+#: Time [s] a foot still counts as supporting after it last carried load (sampled at the
+#: control ticks): longer than a touch-down bounce, shorter than any step's lift-off.
+SUPPORT_HOLD = 0.02
+
 #: Allowance [m] above the heightfield's samples for the ground between them (interpolation
 #: overshoot, a slope rising past a sample: 1 cm samples of a 60 degree slope differ by 1.7 cm).
 CEILING_ALLOWANCE = 0.02
@@ -359,4 +401,4 @@ def _box_reach(robot: RobotModel) -> float:
     return 0.5 * math.hypot(robot.body_length, robot.body_width)
 
 
-__all__ = ["GroundCeiling", "MujocoSimulator"]
+__all__ = ["SUPPORT_HOLD", "GroundCeiling", "MujocoSimulator"]
