@@ -23,11 +23,12 @@ from freegait.terrain import (
     slope,
     stepping_stones,
     steps,
+    terrain_parameters,
 )
 
 # One representative of each kind, random ones with parameters where the seed matters.
 EXAMPLES = {
-    "flat": lambda seed: flat(0.1),
+    "flat": lambda seed: flat(height=0.1),
     "rough": lambda seed: rough(seed=seed),
     "forbidden_cells": lambda seed: forbidden_cells(seed=seed),
     "stepping_stones": lambda seed: stepping_stones(seed=seed, jitter=0.015, missing=0.2),
@@ -512,3 +513,37 @@ def test_cells_few_point_path_with_non_finite_points() -> None:
     y = np.array([0.0, 0.0, np.inf])
     big_x, big_y = np.resize(x, 40), np.resize(y, 40)
     assert t.solid(x, y).tolist() == t.solid(big_x, big_y)[:3].tolist()
+
+
+def test_no_terrain_module_imports_the_registry_back() -> None:
+    # The kinds are defined in base/fields/cells; only the package and nothing below it
+    # may import the registry (which imports them): no import circle.
+    import ast
+    from pathlib import Path
+
+    import freegait.terrain as package
+
+    root = Path(package.__file__).parent
+    for path in root.glob("*.py"):
+        if path.name in ("__init__.py", "registry.py"):
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else (
+                [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            assert not any(n.endswith("registry") for n in names), path.name
+
+
+@pytest.mark.parametrize("kind", TERRAIN_KINDS)
+def test_each_kind_is_defined_once_by_its_dataclass(kind: str) -> None:
+    # The parameters are the dataclass's init fields (by their public names) and the
+    # defaults are the dataclass's: make_terrain with none equals the bare class.
+    import dataclasses
+
+    from freegait.terrain.base import KINDS
+
+    cls = KINDS[kind]
+    fields = {f.name for f in dataclasses.fields(cls) if f.init}
+    public = {cls._public_names.get(n, n) for n in fields}
+    assert set(terrain_parameters(kind)) == public
+    assert make_terrain(kind).describe() == cls().describe()
+    assert make_terrain(**cls().describe()).describe() == cls().describe()

@@ -84,6 +84,20 @@ class Heightfield:
         return self.y_min + np.arange(self.ny) * self.resolution
 
 
+def kind_class(kind: object) -> type[Terrain]:
+    """The class of the terrain kind named ``kind``, else ``ConfigError`` on ``terrain.kind``."""
+    if not isinstance(kind, str) or kind not in KINDS:
+        raise ConfigError(
+            "terrain.kind", f"unknown kind {kind!r}; allowed: {', '.join(KINDS)}"
+        )
+    return KINDS[kind]
+
+
+def terrain_from_params(kind: object, params: Mapping[str, Any]) -> Terrain:
+    """The terrain of kind ``kind`` with public ``params`` (see :meth:`Terrain.from_params`)."""
+    return kind_class(kind).from_params(**params)
+
+
 def _as_xy(x: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Float arrays of the broadcast shape of ``x`` and ``y``."""
     x = np.asarray(x, dtype=float)
@@ -105,6 +119,10 @@ def _jsonable(value: Any) -> Any:
     return value
 
 
+#: Every concrete kind by name, filled as the kinds' classes are defined.
+KINDS: dict[str, type[Terrain]] = {}
+
+
 @dataclass(frozen=True, kw_only=True)
 class Terrain(ABC):
     """Abstract ground. Concrete kinds are frozen dataclasses that implement
@@ -124,6 +142,34 @@ class Terrain(ABC):
 
     hole_depth: float = DEFAULT_HOLE_DEPTH
     start_clear_radius: float = DEFAULT_START_CLEAR_RADIUS
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if not cls.__name__.startswith("_") and cls.kind != "abstract":
+            KINDS[cls.kind] = cls
+
+    @classmethod
+    def parameters(cls) -> tuple[str, ...]:
+        """Public parameter names (as in scenario files): the kind's own first."""
+        init = {f.name for f in dataclasses.fields(cls) if f.init}
+        own: list[str] = []
+        for klass in cls.__mro__:
+            for name in vars(klass).get("__annotations__", {}):
+                if name in init and name not in own:
+                    own.append(name)
+        return tuple(cls._public_names.get(name, name) for name in own)
+
+    @classmethod
+    def from_params(cls, **params: Any) -> Terrain:
+        """The terrain with public ``params`` (defaults: the dataclass's); an unknown name
+        raises ``ConfigError`` naming ``terrain.<name>`` and the allowed ones."""
+        allowed = cls.parameters()
+        field_of = {public: name for name, public in cls._public_names.items()}
+        for name in params:
+            if name not in allowed:
+                raise ConfigError(f"terrain.{name}",
+                                  f"unknown field; allowed: {', '.join(allowed)}")
+        return cls(**{field_of.get(k, k): v for k, v in params.items()})
 
     def __post_init__(self) -> None:
         self._set("hole_depth", check_real("hole_depth", self.hole_depth, lo=0.0, lo_open=True))
@@ -225,7 +271,10 @@ class Terrain(ABC):
 __all__ = [
     "DEFAULT_HOLE_DEPTH",
     "DEFAULT_START_CLEAR_RADIUS",
+    "KINDS",
     "NORMAL_STEP",
     "Heightfield",
     "Terrain",
+    "kind_class",
+    "terrain_from_params",
 ]

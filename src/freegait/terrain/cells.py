@@ -16,7 +16,7 @@ import numpy as np
 
 from freegait.errors import ConfigError
 from freegait.terrain._checks import check_int, check_real, table_side
-from freegait.terrain.base import DEFAULT_HOLE_DEPTH, DEFAULT_START_CLEAR_RADIUS, Terrain
+from freegait.terrain.base import Terrain, terrain_from_params
 from freegait.terrain.fields import flat, rough
 
 BASE_KINDS = ("flat", "rough")
@@ -34,10 +34,8 @@ def _resolve_base(base: object, seed: int, start_clear_radius: float) -> Terrain
     if base == "rough":
         return rough(seed=seed, start_clear_radius=start_clear_radius)
     if isinstance(base, Mapping) and "kind" in base:
-        from freegait.terrain.registry import make_terrain  # registry imports this module
-
         params = {k: v for k, v in base.items() if k != "kind"}
-        return make_terrain(str(base["kind"]), **params)
+        return terrain_from_params(base["kind"], params)
     raise ConfigError(
         "terrain.base",
         f"unknown base {base!r}; allowed: {', '.join(BASE_KINDS)}, a Terrain, "
@@ -216,57 +214,6 @@ class SteppingStonesTerrain(_LatticeTerrain):
         return ok
 
 
-# -- generators ------------------------------------------------------------------------
-
-
-def forbidden_cells(
-    cell: float = 0.04,
-    density: float = 0.3,
-    seed: int = 0,
-    base: str | Terrain | Mapping[str, Any] = "flat",
-    period: float = 20.0,
-    *,
-    start_clear_radius: float = DEFAULT_START_CLEAR_RADIUS,
-    hole_depth: float = DEFAULT_HOLE_DEPTH,
-) -> ForbiddenCellsTerrain:
-    """Random holes: square cells of side ``cell`` [m], each a hole with probability
-    ``density`` in [0, 1); pattern tiled about every ``period`` [m]; cells meeting the disc of
-    ``start_clear_radius`` [m] around the origin are solid. Holes are ``hole_depth`` [m]
-    below the ``base`` surface."""
-    return ForbiddenCellsTerrain(
-        cell=cell,
-        density=density,
-        seed=seed,
-        base=base,
-        period=period,
-        start_clear_radius=start_clear_radius,
-        hole_depth=hole_depth,
-    )
-
-
-def stepping_stones(
-    stone: float = 0.08,
-    gap: float = 0.04,
-    seed: int = 0,
-    jitter: float = 0.0,
-    missing: float = 0.0,
-    *,
-    base: str | Terrain | Mapping[str, Any] = "flat",
-    period: float = 20.0,
-    start_clear_radius: float = DEFAULT_START_CLEAR_RADIUS,
-    hole_depth: float = DEFAULT_HOLE_DEPTH,
-) -> SteppingStonesTerrain:
-    """Square stones of side ``stone`` [m] separated by ``gap`` [m] of holes; ``jitter`` [m]
-    in [0, gap/2] random shift of each centre per axis; ``missing`` in [0, 1) fraction of
-    stones removed; solid within ``start_clear_radius`` [m] of the origin."""
-    return SteppingStonesTerrain(
-        stone=stone,
-        gap=gap,
-        seed=seed,
-        jitter=jitter,
-        missing=missing,
-        base=base,
-        period=period,
-        start_clear_radius=start_clear_radius,
-        hole_depth=hole_depth,
-    )
+# The kinds by their scenario names: keyword parameters only, defaults from the dataclasses.
+forbidden_cells = ForbiddenCellsTerrain.from_params
+stepping_stones = SteppingStonesTerrain.from_params

@@ -11,7 +11,7 @@ import numpy as np
 
 from freegait.errors import ConfigError
 from freegait.terrain._checks import MAX_TABLE_SIDE, check_int, check_real
-from freegait.terrain.base import DEFAULT_HOLE_DEPTH, DEFAULT_START_CLEAR_RADIUS, Terrain
+from freegait.terrain.base import Terrain
 
 # Catmull-Rom basis: weights of nodes (-1, 0, 1, 2) are (1, t, t^2, t^3) @ _CR.
 _CR = 0.5 * np.array(
@@ -202,81 +202,8 @@ class SlopeTerrain(Terrain):
         return self._tan * np.maximum(x * c + y * s - self.start_distance, 0.0)
 
 
-# -- generators ------------------------------------------------------------------------
-
-
-def flat(
-    height: float = 0.0,
-    *,
-    start_clear_radius: float = DEFAULT_START_CLEAR_RADIUS,
-    hole_depth: float = DEFAULT_HOLE_DEPTH,
-) -> FlatTerrain:
-    """A level plane at ``height`` [m] (``start_clear_radius`` has no effect)."""
-    return FlatTerrain(
-        height_m=height, start_clear_radius=start_clear_radius, hole_depth=hole_depth
-    )
-
-
-def rough(
-    amplitude: float = 0.03,
-    wavelength: float = 0.3,
-    seed: int = 0,
-    period: float = 20.0,
-    *,
-    start_clear_radius: float = DEFAULT_START_CLEAR_RADIUS,
-    hole_depth: float = DEFAULT_HOLE_DEPTH,
-) -> RoughTerrain:
-    """Smooth random ground: max |h| = ``amplitude`` [m] on the grid, dominant horizontal
-    scale ``wavelength`` [m], tiled every ``period`` [m]; level within
-    ``start_clear_radius`` [m] of the origin."""
-    return RoughTerrain(
-        amplitude=amplitude,
-        wavelength=wavelength,
-        seed=seed,
-        period=period,
-        start_clear_radius=start_clear_radius,
-        hole_depth=hole_depth,
-    )
-
-
-def steps(
-    height: float = 0.03,
-    depth: float = 0.3,
-    start_distance: float = 0.5,
-    direction: float = 0.0,
-    count: int | None = None,
-    *,
-    start_clear_radius: float = DEFAULT_START_CLEAR_RADIUS,
-    hole_depth: float = DEFAULT_HOLE_DEPTH,
-) -> StepsTerrain:
-    """A staircase: risers of ``height`` [m] (negative = down) every ``depth`` [m] from
-    ``start_distance`` [m] along ``direction`` [rad]; ``count`` steps then flat (None =
-    unbounded). Deterministic; ``start_clear_radius`` has no effect."""
-    return StepsTerrain(
-        step_height=height,
-        depth=depth,
-        start_distance=start_distance,
-        direction=direction,
-        count=count,
-        start_clear_radius=start_clear_radius,
-        hole_depth=hole_depth,
-    )
-
-
-def slope(
-    angle: float = math.radians(10.0),
-    direction: float = 0.0,
-    start_distance: float = 0.5,
-    *,
-    start_clear_radius: float = DEFAULT_START_CLEAR_RADIUS,
-    hole_depth: float = DEFAULT_HOLE_DEPTH,
-) -> SlopeTerrain:
-    """Flat, then from ``start_distance`` [m] along ``direction`` [rad] an incline at
-    ``angle`` [rad] in (-pi/3, pi/3). Deterministic; ``start_clear_radius`` has no effect."""
-    return SlopeTerrain(
-        angle=angle,
-        direction=direction,
-        start_distance=start_distance,
-        start_clear_radius=start_clear_radius,
-        hole_depth=hole_depth,
-    )
+# The kinds by their scenario names: keyword parameters only, defaults from the dataclasses.
+flat = FlatTerrain.from_params
+rough = RoughTerrain.from_params
+steps = StepsTerrain.from_params
+slope = SlopeTerrain.from_params

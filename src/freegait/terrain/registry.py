@@ -1,51 +1,34 @@
-"""Build a terrain from its kind name and parameters (scenario files, command line)."""
+"""Build a terrain from its kind name and parameters (scenario files, command line).
+
+Each kind is its frozen dataclass (:mod:`freegait.terrain.fields`,
+:mod:`freegait.terrain.cells`): the dataclass's fields are the kind's parameters and their
+defaults, and its ``__post_init__`` validates them.
+"""
 
 from __future__ import annotations
 
-import inspect
-from collections.abc import Callable
 from typing import Any
 
-from freegait.errors import ConfigError
-from freegait.terrain.base import Terrain
-from freegait.terrain.cells import forbidden_cells, stepping_stones
-from freegait.terrain.fields import flat, rough, slope, steps
-
-_GENERATORS: dict[str, Callable[..., Terrain]] = {
-    "flat": flat,
-    "rough": rough,
-    "forbidden_cells": forbidden_cells,
-    "stepping_stones": stepping_stones,
-    "steps": steps,
-    "slope": slope,
-}
+from freegait.terrain import cells, fields
+from freegait.terrain.base import KINDS, Terrain, kind_class, terrain_from_params
 
 #: Every kind :func:`make_terrain` accepts, in documentation order.
-TERRAIN_KINDS: tuple[str, ...] = tuple(_GENERATORS)
+TERRAIN_KINDS: tuple[str, ...] = tuple(
+    k.kind for k in (fields.FlatTerrain, fields.RoughTerrain, cells.ForbiddenCellsTerrain,
+                     cells.SteppingStonesTerrain, fields.StepsTerrain, fields.SlopeTerrain)
+)
+assert set(TERRAIN_KINDS) == set(KINDS)
 
 
 def terrain_parameters(kind: str) -> tuple[str, ...]:
     """Parameter names accepted by :func:`make_terrain` for ``kind``."""
-    return tuple(inspect.signature(_generator(kind)).parameters)
-
-
-def _generator(kind: object) -> Callable[..., Terrain]:
-    if not isinstance(kind, str) or kind not in _GENERATORS:
-        raise ConfigError(
-            "terrain.kind", f"unknown kind {kind!r}; allowed: {', '.join(TERRAIN_KINDS)}"
-        )
-    return _GENERATORS[kind]
+    return kind_class(kind).parameters()
 
 
 def make_terrain(kind: str, **params: Any) -> Terrain:
-    """Construct the terrain ``kind`` with keyword ``params`` (the generator's arguments).
+    """Construct the terrain ``kind`` with keyword ``params`` (its dataclass's parameters).
 
     ``make_terrain(**t.describe())`` rebuilds an equal terrain. Raises ``ConfigError`` for an
     unknown kind, an unknown parameter, or an invalid value, naming ``terrain.<field>``.
     """
-    gen = _generator(kind)
-    allowed = terrain_parameters(kind)
-    for name in params:
-        if name not in allowed:
-            raise ConfigError(f"terrain.{name}", f"unknown field; allowed: {', '.join(allowed)}")
-    return gen(**params)
+    return terrain_from_params(kind, params)
