@@ -172,14 +172,23 @@ def test_log_follows_the_loop() -> None:
     assert result.metrics["ticks"] == 200
 
 
-def test_progress_bar_on_stderr(capsys: pytest.CaptureFixture[str]) -> None:
+def test_progress_bar_on_stderr(capsys: pytest.CaptureFixture[str],
+                                monkeypatch: pytest.MonkeyPatch) -> None:
+    import freegait.run
+
     scenario = load_scenario(SHORT)
     run_episode(scenario, progress=True)
     assert "tick" in capsys.readouterr().err
     run_episode(scenario, progress=False)
     assert capsys.readouterr().err == ""
-    run_episode(scenario, progress=None)  # 2 s of kinematic simulation is far below 3 s
+    # progress=None decides from the first ticks' rate; thresholds either side of any
+    # machine's speed make the decision certain (no test depends on how fast this runs).
+    monkeypatch.setattr(freegait.run, "PROGRESS_AFTER_S", 1e9)
+    run_episode(scenario, progress=None)
     assert capsys.readouterr().err == ""
+    monkeypatch.setattr(freegait.run, "PROGRESS_AFTER_S", 0.0)
+    run_episode(scenario, progress=None)
+    assert "tick" in capsys.readouterr().err
 
 
 def test_failed_write_leaves_no_outputs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
