@@ -7,6 +7,7 @@ stones) over the whole plane. The surface under and between the holes comes from
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -15,10 +16,13 @@ import numpy as np
 
 from freegait.errors import ConfigError
 from freegait.terrain._checks import check_int, check_real, table_side
-from freegait.terrain.base import DEFAULT_HOLE_DEPTH, DEFAULT_START_CLEAR_RADIUS, Terrain
+from freegait.terrain.base import Terrain, terrain_from_params
 from freegait.terrain.fields import flat, rough
 
 BASE_KINDS = ("flat", "rough")
+
+#: Queries of at most this many points (a robot's feet) take the plain-float path.
+SMALL_QUERY = 16
 
 
 def _resolve_base(base: object, seed: int, start_clear_radius: float) -> Terrain:
@@ -30,10 +34,8 @@ def _resolve_base(base: object, seed: int, start_clear_radius: float) -> Terrain
     if base == "rough":
         return rough(seed=seed, start_clear_radius=start_clear_radius)
     if isinstance(base, Mapping) and "kind" in base:
-        from freegait.terrain.registry import make_terrain  # registry imports this module
-
         params = {k: v for k, v in base.items() if k != "kind"}
-        return make_terrain(str(base["kind"]), **params)
+        return terrain_from_params(base["kind"], params)
     raise ConfigError(
         "terrain.base",
         f"unknown base {base!r}; allowed: {', '.join(BASE_KINDS)}, a Terrain, "
@@ -95,6 +97,18 @@ class ForbiddenCellsTerrain(_LatticeTerrain):
         self._set("_tile", tile)
         self._set("_inv_cell", 1.0 / c)
 
+    def _solid_few(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The cell lookup on plain floats (the same cells as the array path)."""
+        inv, n, hole = self._inv_cell, self._n, self._hole
+        try:
+            flags = [not hole[math.floor(b * inv) % n, math.floor(a * inv) % n]
+                     for a, b in zip(x.ravel().tolist(), y.ravel().tolist(), strict=True)]
+        except (ValueError, OverflowError):  # NaN or inf: the array path's answer
+            i = np.floor(x * inv).astype(np.intp) % n
+            j = np.floor(y * inv).astype(np.intp) % n
+            return ~hole[j, i]
+        return np.array(flags, dtype=bool).reshape(x.shape)
+
     @property
     def holes(self) -> np.ndarray:
         """Hole table, ``holes[j, i]`` for cell ``[i c, (i+1) c) x [j c, (j+1) c)`` (read-only)."""
@@ -106,9 +120,12 @@ class ForbiddenCellsTerrain(_LatticeTerrain):
         return self._tile
 
     def _solid(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        i = np.floor(x * self._inv_cell).astype(np.intp) % self._n
-        j = np.floor(y * self._inv_cell).astype(np.intp) % self._n
-        ok = ~self._hole[j, i]
+        if x.size <= SMALL_QUERY:
+            ok = self._solid_few(x, y)
+        else:
+            i = np.floor(x * self._inv_cell).astype(np.intp) % self._n
+            j = np.floor(y * self._inv_cell).astype(np.intp) % self._n
+            ok = ~self._hole[j, i]
         if self.base.has_holes:
             ok &= self.base._solid(x, y)
         return ok
@@ -197,57 +214,6 @@ class SteppingStonesTerrain(_LatticeTerrain):
         return ok
 
 
-# -- generators ------------------------------------------------------------------------
-
-
-def forbidden_cells(
-    cell: float = 0.04,
-    density: float = 0.3,
-    seed: int = 0,
-    base: str | Terrain | Mapping[str, Any] = "flat",
-    period: float = 20.0,
-    *,
-    start_clear_radius: float = DEFAULT_START_CLEAR_RADIUS,
-    hole_depth: float = DEFAULT_HOLE_DEPTH,
-) -> ForbiddenCellsTerrain:
-    """Random holes: square cells of side ``cell`` [m], each a hole with probability
-    ``density`` in [0, 1); pattern tiled about every ``period`` [m]; cells meeting the disc of
-    ``start_clear_radius`` [m] around the origin are solid. Holes are ``hole_depth`` [m]
-    below the ``base`` surface."""
-    return ForbiddenCellsTerrain(
-        cell=cell,
-        density=density,
-        seed=seed,
-        base=base,
-        period=period,
-        start_clear_radius=start_clear_radius,
-        hole_depth=hole_depth,
-    )
-
-
-def stepping_stones(
-    stone: float = 0.08,
-    gap: float = 0.04,
-    seed: int = 0,
-    jitter: float = 0.0,
-    missing: float = 0.0,
-    *,
-    base: str | Terrain | Mapping[str, Any] = "flat",
-    period: float = 20.0,
-    start_clear_radius: float = DEFAULT_START_CLEAR_RADIUS,
-    hole_depth: float = DEFAULT_HOLE_DEPTH,
-) -> SteppingStonesTerrain:
-    """Square stones of side ``stone`` [m] separated by ``gap`` [m] of holes; ``jitter`` [m]
-    in [0, gap/2] random shift of each centre per axis; ``missing`` in [0, 1) fraction of
-    stones removed; solid within ``start_clear_radius`` [m] of the origin."""
-    return SteppingStonesTerrain(
-        stone=stone,
-        gap=gap,
-        seed=seed,
-        jitter=jitter,
-        missing=missing,
-        base=base,
-        period=period,
-        start_clear_radius=start_clear_radius,
-        hole_depth=hole_depth,
-    )
+# The kinds by their scenario names: keyword parameters only, defaults from the dataclasses.
+forbidden_cells = ForbiddenCellsTerrain.from_params
+stepping_stones = SteppingStonesTerrain.from_params
