@@ -67,17 +67,20 @@ def test_catch_reflex_lowers_swinging_feet_when_the_body_tips():
     supporting = [i for i in range(6) if i not in swinging]
     contact[supporting[:2]] = False
     pitch = 0.0
-    for _ in range(4):
+    for _ in range(8):  # the contact filter needs contact_off_time to believe the loss
         t += 0.01
         pitch += 0.02  # 2 rad/s, far beyond what the posture balance commands
         feet = ctl.step(Observation(sensors(t, feet, contact, pitch=pitch), go)).feet_in_body
     assert ctl.stats.catches >= 1
     assert all(ctl.stats.phases[i] == "lower" for i in swinging)
-    # The caught feet go straight down where they are: their targets stay put horizontally.
+    # The caught feet go down onto the candidate footholds nearest to them: their targets
+    # move horizontally by less than the search pattern's spacing.
     before = feet[swinging, :2].copy()
     t += 0.01
     action = ctl.step(Observation(sensors(t, feet, contact, pitch=pitch), go))
-    np.testing.assert_allclose(action.feet_in_body[swinging, :2], before, atol=1e-3)
+    spacing = ctl.config.search_radius / ctl.config.search_rings
+    moved = np.hypot(*(action.feet_in_body[swinging, :2] - before).T)
+    assert np.all(moved <= spacing)
 
 
 def action_contact(ctl):

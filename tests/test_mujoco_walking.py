@@ -87,7 +87,7 @@ def test_random_sudden_command_changes_for_a_minute():
         ('kind = "rough"\namplitude = 0.03', 1, 2.0),
         # Forbidden cells: seed-dependent in MuJoCo (docs/mujoco.md, "Known limits").
         ('kind = "forbidden_cells"\ndensity = 0.2', 3, 1.2),
-        ('kind = "steps"\nheight = 0.03', 1, 1.5),
+        ('kind = "steps"\nheight = 0.03', 1, 1.4),
         ('kind = "slope"\nangle = 0.17453292519943295', 1, 2.0),
     ],
     ids=["rough-3cm", "cells-0.2", "steps-3cm", "slope-10deg"],

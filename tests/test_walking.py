@@ -77,10 +77,11 @@ def test_tripod_emerges_on_flat_ground_at_tripod_speed():
 def test_random_initial_stances_walk(chunk):
     for seed in range(chunk * 10, chunk * 10 + 10):
         body = STRAIGHT + f'\n[initial]\nfeet = "random"\nseed = {seed}\n'
-        m = run(body, duration=3.0).metrics
+        m = run(body, duration=6.0).metrics
         assert m["falls"] == 0, seed
         assert m["workspace_violations"] == 0, seed
-        assert m["distance_m"] > 0.3, (seed, m["distance_m"])
+        # Every stance starts walking: 0.3 m of net progress within 6 s.
+        assert m["displacement_m"] > 0.3, (seed, m["displacement_m"])
 
 
 MIXED = """

@@ -12,6 +12,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+from numpy.typing import NDArray
+
 from freegait.command import DrivingCommand
 from freegait.controller import FreeGaitController
 from freegait.interface import Action, GroundTruth, Observation, Sensors, Simulator, Terrain
@@ -19,6 +22,8 @@ from freegait.robot.model import RobotModel
 
 if TYPE_CHECKING:
     from freegait.scenario import Scenario
+
+Array = NDArray[np.float64]
 
 #: Phases of a tick, in order, as :class:`PhaseClock` marks them.
 PHASES = ("observe", "control", "apply", "step", "truth")
@@ -113,6 +118,15 @@ class EpisodeStepper:
         tick = Tick(self.ticks, index, command, sensors, action, truth)
         self.ticks += 1
         return tick
+
+    def measured_joints(self, sensors: Sensors) -> Array:
+        """Joint angles [rad] (n, 3) as the encoders read them: the simulator's own, or the
+        inverse kinematics of the sensed feet."""
+        read = getattr(self.sim, "joint_positions", None)
+        if callable(read):
+            return np.asarray(read(), dtype=float).reshape(self.robot.n_legs, 3)
+        joints, _ = self.robot.ik(sensors.feet_in_body)
+        return joints
 
     def describe(self) -> dict[str, Any]:
         """The terrain's description, when it has one (for logs)."""

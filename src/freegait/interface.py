@@ -34,7 +34,7 @@ class Sensors:
         contact: (n,) foot contact flags (touch sensors).
         roll, pitch: body attitude [rad] from the IMU (Z-Y-X Euler angles of body to world).
         yaw_rate: body yaw rate [rad/s] about the world vertical from the IMU's gyro
-            (0.0 from a simulator or robot that has none).
+            (``None`` for a simulator or robot that has none).
     """
 
     time: float
@@ -42,7 +42,7 @@ class Sensors:
     contact: NDArray[np.bool_]
     roll: float
     pitch: float
-    yaw_rate: float = 0.0
+    yaw_rate: float | None = None
 
 
 @dataclass(frozen=True)

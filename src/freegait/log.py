@@ -58,7 +58,9 @@ OPTIONAL_ARRAYS: dict[str, Any] = {
 #: Codes of the ``phase`` array.
 PHASE_CODES = {"support": 0, "lift": 1, "transfer": 2, "lower": 3}
 #: Kinds of logged events.
-EVENT_KINDS = ("lift", "touchdown", "refusal", "catch", "abort", "escape", "restep")
+EVENT_KINDS = (
+    "lift", "touchdown", "return", "refusal", "catch", "abort", "escape", "restep", "deadlock",
+)
 #: The dtype of the ``events`` array.
 EVENT_DTYPE = np.dtype([("time", np.float64), ("leg", np.int16), ("kind", "U9")])
 

@@ -134,7 +134,7 @@ def run_episode(
             tick = episode.step()
             stats = controller.stats
             stroke = float(stats.stroke) if stats.stroke else stroke
-            _record(recorder, tick, stats)
+            _record(recorder, tick, stats, episode)
             recorded += 1
             if camera is not None:
                 command = tick.command
@@ -172,9 +172,17 @@ def run_episode(
     return result
 
 
-def _record(recorder: LogRecorder, tick: Tick, stats: Any) -> None:
+def _record(recorder: LogRecorder, tick: Tick, stats: Any, episode: EpisodeStepper) -> None:
     truth = tick.truth
+    events = [(e.time, e.leg, e.kind) for e in episode.controller.drain_events()]
     recorder.record(
+        events=events,
+        phase=list(stats.phases),
+        foot_targets_in_body=tick.action.feet_in_body,
+        joint_targets=tick.action.joints,
+        joints_measured=episode.measured_joints(tick.sensors),
+        catches=stats.catches,
+        aborts=stats.aborts,
         time=truth.time,
         body_xyz=truth.body_to_world[:3, 3].copy(),
         body_rpy=matrix_to_rpy(truth.body_to_world[:3, :3]),

@@ -39,7 +39,9 @@ STEP_SCALES = (1.0, 0.5, 0.25, 0.125)
 MOTION_EPS_M = 1e-7
 #: Deviations [m] from the path below this are not corrected.
 DEVIATION_DEADBAND_M = 1e-6
-#: The return to the path runs at this share of the speed limit.
+#: Heading errors [rad] below this are not corrected.
+HEADING_DEADBAND_RAD = 1e-4
+#: The return to the path runs at this share of the speed (and yaw-rate) limit.
 PATH_RETURN_SHARE = 0.5
 #: Fewest supporting feet for the body to move.
 MIN_SUPPORT = 3
@@ -130,16 +132,18 @@ class BodyMotion:
         dz, posture_rot = self._posture(dt, gain, support, legs.bearing)
         free = escaping or cfg.balance == "free"
         planar_rot, planar_shift = self._planar(dt, gain, legs.feet, plan, free)
-        extra = np.zeros(3)
+        extra, extra_yaw = np.zeros(3), 0.0
         if unloading is not None and not legs.swings:
             extra = self._unload_shift(unloading, legs, plan, com, dt)
         elif cfg.balance == "trajectory" and not escaping and plan.moving:
-            extra = self._path_return(dt, odometry, plan)
+            extra, extra_yaw = self._path_return(dt, odometry, plan)
         # The balance motion, then a correction: if the two together would break a limit,
         # each alone is tried.
         options = [(planar_rot, planar_shift + extra)]
-        if np.any(extra):
-            options += [(planar_rot, planar_shift), (np.eye(3), extra)]
+        if extra_yaw != 0.0:
+            options = [(planar_rot @ rot_z(extra_yaw), planar_shift + extra)]
+        if np.any(extra) or extra_yaw != 0.0:
+            options += [(planar_rot, planar_shift), (rot_z(extra_yaw), extra)]
         wanted = self._size(*options[0])
         tick = _Tick(
             stance=legs.stance,
@@ -222,19 +226,29 @@ class BodyMotion:
         margin = static_margin(tick.com, moved[legs.bearing], transform[:3, :3] @ tick.gravity)
         return margin >= self._config.min_margin or margin >= tick.margin_before - 1e-12
 
-    def _path_return(self, dt: float, odometry: Odometry, plan: CommandPlan) -> Array:
-        """Feet shift that brings the body back onto the commanded path.
+    def _path_return(
+        self, dt: float, odometry: Odometry, plan: CommandPlan
+    ) -> tuple[Array, float]:
+        """Feet shift [m] and rotation [rad] that bring the body back onto the commanded path.
 
-        Trajectory balance keeps the body on its arc; only a deadlock escape or an unloading
-        sway can leave it, and this term returns the body to the arc afterwards, at half the
-        speed limit, following odometry of the controller's own body motions.
+        Trajectory balance keeps the body on its arc; a deadlock escape, an unloading sway or
+        feet that slip can leave it, and this term returns the body to the arc and to the
+        path's heading, at half the speed and yaw-rate limits, following odometry (the
+        controller's own body motions, with the gyro's yaw when the robot has one).
         """
-        deviation = odometry.path_deviation(plan.twist)
+        cfg = self._config
+        deviation, heading_error = odometry.path_deviation(plan.twist)
+        shift = np.zeros(3)
         size = float(np.hypot(*deviation))
-        if size < DEVIATION_DEADBAND_M:
-            return np.zeros(3)
-        step = min(size, PATH_RETURN_SHARE * self._config.speed * dt)
-        return np.array([deviation[0], deviation[1], 0.0]) * (step / size)
+        if size >= DEVIATION_DEADBAND_M:
+            step = min(size, PATH_RETURN_SHARE * cfg.speed * dt)
+            shift = np.array([deviation[0], deviation[1], 0.0]) * (step / size)
+        yaw = 0.0
+        if abs(heading_error) >= HEADING_DEADBAND_RAD:
+            # Feet turn by the heading error so that the body turns back by it.
+            limit = PATH_RETURN_SHARE * cfg.yaw_rate * dt
+            yaw = float(np.clip(heading_error, -limit, limit))
+        return shift, yaw
 
     def _unload_shift(
         self, leg: int, legs: Legs, plan: CommandPlan, com: Array, dt: float

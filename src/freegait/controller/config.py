@@ -41,7 +41,8 @@ class ControllerConfig:
         search_radius: furthest offset [m] from the intended AEP where footholds are tried
             (candidates outside the workspace are dropped; the default spans a workspace).
         search_rings: rings of candidate footholds within ``search_radius``.
-        hole_clearance: candidates closer than this [m] to a refused spot are tried last.
+        hole_clearance: no candidate closer than this [m] to a spot the ground refused is tried
+            again in the same swing; those within twice this are tried last.
         contact_loss_time: a supporting foot whose contact has been off this long [s] has
             lost its foothold and steps again.
         catch_time: when the feet sensing contact have not held the centre of mass for this
@@ -51,6 +52,19 @@ class ControllerConfig:
         deadlock_time: time [s] the progress is blocked with no step before the controller
             escapes by trajectory-free balance (paper section 5.2).
         escape_time: longest time [s] of one trajectory-free escape.
+        swing_budget_time: a swing still in the air after this long [s] is aborted: the foot
+            goes back to its lift-off point, the one foothold known to bear.
+        swing_budget_refusals: a swing refused this many times is aborted likewise.
+        catch_refractory_time: after the catch reflex fired, it rests this long [s].
+        catch_budget: times the catch reflex may lower one swing.
+        contact_off_time: a foot's contact counts as lost only once its sensor has been off
+            this long [s] (hysteresis against touch-down bounces and flicker).
+        progress_window: a deadlock is this long [s] a window with no completed step and
+            less than ``progress_threshold`` of body progress under a moving command.
+        progress_threshold: least body progress [m] (planar displacement plus the robot's
+            characteristic length times the yaw change) in ``progress_window``.
+        use_gyro: integrate the gyro's yaw rate in odometry (when the robot has one), so
+            that yaw from slipping feet is seen and corrected.
     """
 
     speed: float = 0.4
@@ -72,12 +86,20 @@ class ControllerConfig:
     balance_time_constant: float = 0.02
     search_radius: float = 0.12
     search_rings: int = 10
-    hole_clearance: float = 0.03
+    hole_clearance: float = 0.02
     contact_loss_time: float = 0.3
     catch_time: float = 0.02
     tip_rate: float = 0.3
     deadlock_time: float = 0.5
     escape_time: float = 1.5
+    swing_budget_time: float = 4.0
+    swing_budget_refusals: int = 8
+    catch_refractory_time: float = 0.5
+    catch_budget: int = 2
+    contact_off_time: float = 0.03
+    progress_window: float = 2.0
+    progress_threshold: float = 0.01
+    use_gyro: bool = True
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -93,9 +115,13 @@ class ControllerConfig:
                 continue
             if f.name == "body_height" and value is None:
                 continue
-            if f.name == "search_rings":
+            if f.name in ("search_rings", "swing_budget_refusals", "catch_budget"):
                 if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                     raise ConfigError(name, f"must be an integer >= 1, got {value!r}")
+                continue
+            if f.name == "use_gyro":
+                if not isinstance(value, bool):
+                    raise ConfigError(name, f"must be true or false, got {value!r}")
                 continue
             if (
                 isinstance(value, bool)
@@ -103,7 +129,7 @@ class ControllerConfig:
                 or not math.isfinite(value)
             ):
                 raise ConfigError(name, f"must be a finite number, got {value!r}")
-            if f.name in ("duty_delay", "min_step", "lag_tolerance"):
+            if f.name in ("duty_delay", "min_step", "lag_tolerance", "contact_off_time"):
                 if value < 0:
                     raise ConfigError(name, f"must be >= 0, got {value!r}")
             elif f.name == "stroke_fraction":

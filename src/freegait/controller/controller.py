@@ -22,14 +22,15 @@ from numpy.typing import NDArray
 from freegait.command import DrivingCommand
 from freegait.controller.body import BodyMotion
 from freegait.controller.config import ControllerConfig
-from freegait.controller.deadlock import DeadlockMonitor
+from freegait.controller.deadlock import DeadlockMonitor, Recovery
 from freegait.controller.footholds import FootholdSearch
 from freegait.controller.legs import Legs
 from freegait.controller.odometry import Odometry
 from freegait.controller.periodic import PeriodicGait
 from freegait.controller.periodic_rule import PeriodicStepRule
 from freegait.controller.plan import CommandPlan, stroke_for
-from freegait.controller.reflexes import CatchReflex, LostFootholdReflex
+from freegait.controller.reflexes import MIN_SUPPORT, CatchReflex, LostFootholdReflex
+from freegait.controller.sensing import ContactFilter
 from freegait.controller.step_rule import FreeStepRule, lags_and_distances, step_threshold
 from freegait.controller.swing import SwingLimits, SwingPhase, advance
 from freegait.geometry import rot_x, rot_y, transform_points
@@ -60,6 +61,11 @@ class ControllerStats:
         stroke: current stroke [m] of progress (the paper's gamma in progress units).
         phases: per leg ``"support"`` or the swing phase (``"lift"``, ``"transfer"``, ``"lower"``).
         catches: times the catch reflex lowered the swinging feet.
+        aborts: swings aborted back to their lift-off points (budget spent, no candidate
+            left, a lost neighbour's turn, or a deadlock).
+        resteps: supporting legs re-stepped because their foothold was lost.
+        deadlocks: deadlocks by progress detected.
+        longest_swing: the longest time [s] a swing now in progress has been in the air.
     """
 
     steps: int
@@ -69,6 +75,26 @@ class ControllerStats:
     stroke: float
     phases: tuple[str, ...]
     catches: int = 0
+    aborts: int = 0
+    resteps: int = 0
+    deadlocks: int = 0
+    longest_swing: float = 0.0
+
+
+@dataclass(frozen=True)
+class ControllerEvent:
+    """Something that happened to a leg: for logs and for a person debugging a run.
+
+    Attributes:
+        time: when [s].
+        leg: leg index (-1: the whole robot).
+        kind: ``"lift"``, ``"touchdown"``, ``"return"`` (an aborted swing landed back),
+            ``"refusal"``, ``"catch"``, ``"abort"``, ``"restep"``, ``"deadlock"``, ``"escape"``.
+    """
+
+    time: float
+    leg: int
+    kind: str
 
 
 def gravity_in_body(roll: float, pitch: float) -> Array:
@@ -102,7 +128,8 @@ class FreeGaitController:
             bottom_z=self._ws.centre[:, 2] - self._ws.z_below + BOTTOM_MARGIN_M,
             top_z=self._ws.centre[:, 2] + self._ws.z_above - TOP_MARGIN_M,
         )
-        self._footholds = FootholdSearch(cfg, refs, self._ws, self._limits.top_z)
+        self._odometry = Odometry()
+        self._footholds = FootholdSearch(cfg, refs, self._ws, self._limits.top_z, self._odometry)
         self._step_rule: FreeStepRule | PeriodicStepRule = (
             FreeStepRule(cfg, robot.neighbours)
             if cfg.gait == "free"
@@ -113,9 +140,12 @@ class FreeGaitController:
         self._body = BodyMotion(cfg, refs, self._ws, self._length)
         self._lost = LostFootholdReflex(cfg, robot.neighbours)
         self._catch = CatchReflex(cfg)
-        self._deadlock = DeadlockMonitor(cfg)
-        self._odometry = Odometry()
+        self._deadlock = DeadlockMonitor(cfg, self._length)
+        self._contacts = ContactFilter(robot.n_legs, cfg.contact_off_time)
         self._legs = Legs(refs.copy())
+        self._new_command = False
+        #: Events since the last :meth:`drain_events`.
+        self.events: list[ControllerEvent] = []
         self._plan: CommandPlan | None = None
         self._time: float | None = None
         self._steps = 0
@@ -129,9 +159,11 @@ class FreeGaitController:
         self._plan = None
         self._time = None
         self._steps = 0
+        self._new_command = False
+        self.events = []
         for role in (
             self._footholds, self._step_rule, self._body, self._lost, self._catch,
-            self._deadlock, self._odometry,
+            self._deadlock, self._odometry, self._contacts,
         ):
             role.reset()
 
@@ -145,7 +177,16 @@ class FreeGaitController:
             stroke=self._plan.stroke if self._plan is not None else 0.0,
             phases=self._legs.phases(),
             catches=self._catch.catches,
+            aborts=self._footholds.aborts,
+            resteps=self._lost.resteps,
+            deadlocks=self._deadlock.deadlocks,
+            longest_swing=max((w.age for w in self._legs.swings.values()), default=0.0),
         )
+
+    def drain_events(self) -> list[ControllerEvent]:
+        """The events since the last call, oldest first."""
+        events, self.events = self.events, []
+        return events
 
     @property
     def references_in_body(self) -> Array:
@@ -164,21 +205,29 @@ class FreeGaitController:
         legs = self._legs
         sensors = obs.sensors
         gravity = gravity_in_body(sensors.roll, sensors.pitch)
+        contact = self._contacts.update(t, obs.contact)
         touched = self._touchdowns(obs)
-        self._lost.update(t, legs, obs.contact, self._lift)
+        self._lost.update(t, legs, contact, self._restep, self._abort)
         com = self._com()
         attitude = np.array([sensors.roll, sensors.pitch])
-        self._catch.update(t, dt, attitude, self._body.commanded_tilt, legs, com, gravity)
+        tilt = self._body.commanded_tilt
+        for leg in self._catch.update(t, dt, attitude, tilt, legs, com, gravity):
+            self._footholds.catch_target(leg, legs.swings[leg])
+            self._event(leg, "catch")
         self._decide_lifts(t, plan, gravity, com)
         body = self._body.step(
             dt, legs, plan, self._odometry, gravity=gravity, com=com,
             escaping=self._deadlock.escaping, unloading=self._step_rule.unloading,
         )
+        escapes = self._deadlock.escapes
         self._deadlock.update(
             t, dt, moving=plan.moving, stepping=bool(legs.swings),
             progressing=body.progressing, blocked=body.blocked, touched=touched,
         )
-        self._move_body(body.transform)
+        self._move_body(body.transform, sensors.yaw_rate, dt)
+        self._recover(t, plan)
+        if self._deadlock.escapes != escapes:
+            self._event(-1, "escape")
         self._advance_swings(dt, body.transform)
         joints, reachable = self.robot.ik(legs.feet)
         return Action(
@@ -199,6 +248,7 @@ class FreeGaitController:
             command, self._refs, self._ws, self._length, cfg.speed, cfg.stroke_fraction
         )
         self._plan = plan
+        self._new_command = True
         for leg, swing in self._legs.swings.items():
             self._footholds.retarget(leg, swing, plan.aep[leg])
         return plan
@@ -208,14 +258,22 @@ class FreeGaitController:
         legs = self._legs
         touched = False
         for leg in list(legs.swings):
-            if legs.swings[leg].phase is SwingPhase.LIFT or not obs.contact[leg]:
+            swing = legs.swings[leg]
+            if swing.phase is SwingPhase.LIFT or not obs.contact[leg]:
                 continue
             legs.feet[leg] = obs.feet_in_body[leg]
             legs.stance[leg] = True
             del legs.swings[leg]
-            self._steps += 1
-            touched = True
+            if swing.aborting:
+                self._event(leg, "return")
+            else:
+                self._steps += 1
+                touched = True
+                self._event(leg, "touchdown")
         return touched
+
+    def _event(self, leg: int, kind: str) -> None:
+        self.events.append(ControllerEvent(self._time or 0.0, leg, kind))
 
     def _com(self) -> Array:
         q, _ = self.robot.ik(self._legs.feet)
@@ -231,7 +289,9 @@ class FreeGaitController:
         else:
 
             def margin_of(support: NDArray[np.bool_]) -> float:
-                return static_margin(com, legs.feet[support & legs.bearing], gravity)
+                # Judged on feet that sense contact: a support whose sensor is off may not
+                # bear, and a lift must leave three feet known to bear.
+                return static_margin(com, legs.feet[support & legs.sensed], gravity)
 
             lifted = rule.decide(t, legs, lags, worth, plan.stroke, margin_of)
         for leg in lifted:
@@ -244,11 +304,50 @@ class FreeGaitController:
         legs.swings[leg] = self._footholds.start_swing(leg, legs.feet[leg], self._plan.aep[leg])
         legs.stance[leg] = False
         self._step_rule.forget(leg)
+        self._event(leg, "lift")
 
-    def _move_body(self, transform: Array) -> None:
+    def _restep(self, leg: int) -> None:
+        """A supporting leg lost its foothold: it steps again."""
+        self._lift(leg)
+        self._event(leg, "restep")
+
+    def _abort(self, leg: int) -> None:
+        swing = self._legs.swings[leg]
+        if not swing.aborting:
+            self._footholds.abort(leg, swing)
+            self._event(leg, "abort")
+
+    def _recover(self, t: float, plan: CommandPlan) -> None:
+        """Swings over budget are aborted; a deadlock by progress gets its recovery."""
+        legs = self._legs
+        for leg, swing in list(legs.swings.items()):
+            if not swing.aborting and self._footholds.over_budget(swing):
+                self._abort(leg)
+        recovery = self._deadlock.judge_progress(
+            t, moving=plan.moving, new_command=self._new_command, steps=self._steps,
+            odometry=self._odometry,
+        )
+        self._new_command = False
+        if recovery is None:
+            return
+        self._event(-1, "deadlock")
+        failing = [leg for leg, w in legs.swings.items() if w.age >= self.config.swing_time]
+        if recovery is Recovery.ABORT_SWINGS and failing:
+            for leg in failing:
+                self._abort(leg)
+            return
+        lost = [leg for leg in self._lost.lost(t) if legs.stance[leg]]
+        if recovery is not Recovery.ESCAPE and lost and legs.stance.sum() > MIN_SUPPORT:
+            self._restep(lost[0])
+            return
+        if not self._deadlock.escaping:
+            self._deadlock.escape(t)
+
+    def _move_body(self, transform: Array, yaw_rate: float | None, dt: float) -> None:
         legs = self._legs
         legs.feet[legs.stance] = transform_points(transform, legs.feet[legs.stance])
-        self._odometry.move(transform)
+        measured = yaw_rate * dt if self.config.use_gyro and yaw_rate is not None else None
+        self._odometry.move(transform, measured)
 
     def _advance_swings(self, dt: float, transform: Array) -> None:
         legs = self._legs
@@ -256,4 +355,5 @@ class FreeGaitController:
             swing.move_with_body(transform)
             if advance(swing, leg, dt, self._limits):
                 self._footholds.refuse(leg, swing)
+                self._event(leg, "refusal")
             legs.feet[leg] = swing.foot

@@ -1,8 +1,12 @@
 """Where a leg steps (paper section 3): the intended AEP, and the search around it.
 
 A swing aims at its intended AEP; when the ground refuses a foothold (the foot reaches the
-bottom of its workspace without contact) the spot is remembered and the next candidate of a
-ring pattern around the AEP is tried, nearest first and clear of refused spots first.
+bottom of its workspace without contact) the spot is remembered for that swing, in the
+odometry frame, and the next candidate of a ring pattern around the AEP is tried, nearest
+first; no candidate within ``hole_clearance`` of a refused spot is tried again, and those
+farther than twice that are tried first. Every swing
+ends: when no candidate is left or the swing's budget (time, refusals) runs out, it is
+aborted and the foot goes back to its lift-off point, the one foothold known to bear.
 """
 
 from __future__ import annotations
@@ -11,26 +15,30 @@ import numpy as np
 from numpy.typing import NDArray
 
 from freegait.controller.config import ControllerConfig
+from freegait.controller.odometry import Odometry
 from freegait.controller.plan import INSIDE_WALL_M
 from freegait.controller.swing import Swing, SwingPhase, search_pattern
 from freegait.robot.workspace import CylinderWorkspaces
 
 Array = NDArray[np.float64]
 
-#: Candidates closer to a refused spot than this share of ``hole_clearance`` are dropped.
-REFUSED_EXCLUSION_SHARE = 0.3
 #: A retry out of a hole lifts this share of the step height above the surrounding ground.
 RETRY_LIFT_SHARE = 0.5
 #: A swing already lowering is restarted on a new command when its target moved by more than
 #: this share of the search pattern's ring spacing.
 RETARGET_SHARE = 0.5
+#: Candidates farther than this many clearances from every refused spot are tried first.
+PREFERRED_CLEARANCE_SHARE = 2.0
+#: Most refused spots remembered per swing (the refusal budget keeps it far smaller).
+MAX_REFUSED = 64
 
 
 class FootholdSearch:
-    """Chooses footholds for swinging legs and handles refusals.
+    """Chooses footholds for swinging legs, handles refusals and ends failing swings.
 
     Attributes:
         retries: footholds refused by the ground since reset.
+        aborts: swings aborted back to their lift-off points since reset.
     """
 
     def __init__(
@@ -39,17 +47,21 @@ class FootholdSearch:
         refs: Array,
         workspaces: CylinderWorkspaces,
         top_z: Array,
+        odometry: Odometry,
     ) -> None:
         self._config = config
         self._refs = refs
         self._ws = workspaces
         self._top_z = top_z
+        self._odometry = odometry
         self._pattern = search_pattern(config.search_radius, config.search_rings)
         self._spacing = config.search_radius / config.search_rings
         self.retries = 0
+        self.aborts = 0
 
     def reset(self) -> None:
         self.retries = 0
+        self.aborts = 0
 
     def start_swing(self, leg: int, foot: Array, intended: Array) -> Swing:
         """A new swing of ``leg`` from ``foot`` toward ``intended`` (body frame [m])."""
@@ -69,53 +81,80 @@ class FootholdSearch:
     def retarget(self, leg: int, swing: Swing, intended: Array) -> None:
         """A new command moved the AEP: aim anew; a lowering foot far off its target restarts."""
         swing.intended = intended.copy()
-        swing.candidates = self.candidates(leg, swing.intended, swing.refused)
+        if swing.aborting:
+            return
+        swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
         off_target = np.hypot(*(swing.target[:2] - swing.foot[:2])) > RETARGET_SHARE * self._spacing
         if swing.phase is SwingPhase.LOWER and off_target:
             swing.restart()
 
-    def candidates(self, leg: int, intended: Array, refused: list[Array]) -> Array:
-        """Footholds around the intended AEP, nearest first, inside the workspace, not refused."""
+    def candidates(self, leg: int, intended: Array, refused_xy: list[tuple[float, float]]) -> Array:
+        """Footholds around the intended AEP, nearest first, inside the workspace, clear of
+        every refused spot by ``hole_clearance``."""
         pts = np.empty((len(self._pattern), 3))
         pts[:, :2] = intended[:2] + self._pattern
         pts[:, 2] = intended[2]
-        n_legs = len(self._refs)
+        centre = self._ws.centre[leg]
         ok = (
-            self._ws.horizontal_excess(np.broadcast_to(pts[:, None, :], (len(pts), n_legs, 3)))[
-                :, leg
-            ]
+            np.hypot(pts[:, 0] - centre[0], pts[:, 1] - centre[1]) - self._ws.radius[leg]
             <= -INSIDE_WALL_M
         )
-        # A refused spot says the ground is likely missing around it too: candidates clear of
-        # every refused spot by hole_clearance come first, then those merely not on one.
+        if not refused_xy:
+            chosen: Array = pts[ok]
+            return chosen
+        bad = self._odometry.odometry_to_body_xy(np.array(refused_xy))
+        near = np.min(
+            np.hypot(pts[:, None, 0] - bad[None, :, 0], pts[:, None, 1] - bad[None, :, 1]),
+            axis=1,
+        )
+        # A refused spot says the ground is likely missing around it too: candidates farther
+        # than twice the clearance come first, then those merely clear of it.
         clearance = self._config.hole_clearance
-        near = np.full(len(pts), np.inf)
-        for bad in refused:
-            near = np.minimum(near, np.hypot(*(pts[:, :2] - bad[:2]).T))
-        clear = ok & (near > clearance)
-        close = ok & ~clear & (near > REFUSED_EXCLUSION_SHARE * clearance)
-        return np.concatenate([pts[clear], pts[close]])
+        ok &= near > clearance
+        far = near > PREFERRED_CLEARANCE_SHARE * clearance
+        return np.concatenate([pts[ok & far], pts[ok & ~far]])
 
     def reachable(self, leg: int, point: Array) -> bool:
         """Whether ``point`` is a foothold inside the leg's workspace."""
         centre = self._ws.centre[leg]
         return bool(np.hypot(*(point[:2] - centre[:2])) <= self._ws.radius[leg] - INSIDE_WALL_M)
 
+    def over_budget(self, swing: Swing) -> bool:
+        """The swing has used up its time or its refusals."""
+        cfg = self._config
+        return swing.age >= cfg.swing_budget_time or swing.retries >= cfg.swing_budget_refusals
+
+    def abort(self, leg: int, swing: Swing) -> None:
+        """Give up the search: the foot returns to its lift-off point and lands there."""
+        if swing.aborting:
+            return
+        self.aborts += 1
+        swing.aborting = True
+        swing.candidates = np.empty((0, 3))
+        if swing.phase is SwingPhase.LOWER:
+            swing.restart(retry=True)
+
     def refuse(self, leg: int, swing: Swing) -> None:
         """No ground under the foot: remember the spot and try the next foothold."""
         self.retries += 1
         swing.retries += 1
-        swing.refused.append(swing.foot.copy())
-        if len(swing.candidates):
-            swing.candidates = self.candidates(leg, swing.intended, swing.refused)
-            if not len(swing.candidates) and not self.reachable(leg, swing.liftoff):
-                # The body moved on and the lift-off point is out of reach: search anew.
-                swing.refused = [swing.foot.copy()]
-                swing.candidates = self.candidates(leg, swing.intended, swing.refused)
+        spot = self._odometry.body_to_odometry_xy(swing.foot[None, :2])[0]
+        swing.refused_xy.append((float(spot[0]), float(spot[1])))
+        del swing.refused_xy[:-MAX_REFUSED]
+        if swing.aborting:
+            # Even the lift-off point was refused (the ground changed): search anew, with
+            # what this swing has learnt, and a fresh budget.
+            swing.aborting = False
+            swing.retries = 0
+            swing.age = 0.0
+            swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
+            if not len(swing.candidates):
+                swing.refused_xy = swing.refused_xy[-1:]
+                swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
         else:
-            # Even the lift-off point was refused (the ground changed): start the search anew.
-            swing.refused = [swing.foot.copy()]
-            swing.candidates = self.candidates(leg, swing.intended, [])
+            swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
+            if not len(swing.candidates) or self.over_budget(swing):
+                self.abort(leg, swing)
         # Out of a hole, the foot need only clear the surrounding ground, which is at about
         # the reference height, before it moves to the next candidate.
         swing.apex_z = min(
@@ -123,3 +162,21 @@ class FootholdSearch:
             self._top_z[leg],
         )
         swing.restart(retry=True)
+
+    def catch_target(self, leg: int, swing: Swing) -> None:
+        """The catch reflex lowers the foot at once onto the candidate nearest to it that was
+        not refused, or onto its lift-off point."""
+        if swing.aborting:
+            options = np.empty((0, 3))
+        else:
+            options = self.candidates(leg, swing.intended, swing.refused_xy)
+        if len(options):
+            nearest = int(np.argmin(np.hypot(*(options[:, :2] - swing.foot[:2]).T)))
+            swing.candidates = options[nearest : nearest + 1].copy()
+            swing.candidates[0, 2] = swing.liftoff[2]
+        else:
+            swing.candidates = np.empty((0, 3))
+            swing.aborting = True
+        swing.retrying = True
+        swing.catches += 1
+        swing.set_phase(SwingPhase.LOWER)

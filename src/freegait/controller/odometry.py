@@ -40,21 +40,56 @@ class Odometry:
         """A new command: its path starts at the current pose."""
         self.path_start = self.pose.copy()
 
-    def move(self, feet_transform: Array) -> None:
-        """The supporting feet moved by ``feet_transform`` in the body frame."""
-        self.pose = self.pose @ planar_inverse(feet_transform)
+    def move(self, feet_transform: Array, measured_yaw: float | None = None) -> None:
+        """The supporting feet moved by ``feet_transform`` in the body frame.
 
-    def path_deviation(self, twist: Array) -> Array:
-        """Body-frame offset [m] (2,) of the body from the closest point of the commanded path.
+        ``measured_yaw`` [rad], the gyro's yaw change over the tick, replaces the commanded
+        one: feet that slip turn the body without the controller commanding it.
+        """
+        step = planar_inverse(feet_transform)
+        if measured_yaw is not None:
+            c, s = np.cos(measured_yaw), np.sin(measured_yaw)
+            step[:2, :2] = ((c, -s), (s, c))
+        self.pose = self.pose @ step
 
-        The path is the command's arc (or line, or point) from ``path_start``.
+    @property
+    def yaw(self) -> float:
+        """Body yaw [rad] in the odometry frame."""
+        return float(np.arctan2(self.pose[1, 0], self.pose[0, 0]))
+
+    def body_to_odometry_xy(self, points_xy: Array) -> Array:
+        """Body-frame points (k, 2) [m] in the odometry frame."""
+        out: Array = points_xy @ self.pose[:2, :2].T + self.pose[:2, 2]
+        return out
+
+    def odometry_to_body_xy(self, points_xy: Array) -> Array:
+        """Odometry-frame points (k, 2) [m] in the body frame."""
+        out: Array = (points_xy - self.pose[:2, 2]) @ self.pose[:2, :2]
+        return out
+
+    def progress(self, since: Array, length: float) -> float:
+        """Planar displacement [m] plus ``length`` x |yaw change| since the pose ``since``."""
+        rel = np.linalg.inv(since) @ self.pose
+        return float(np.hypot(rel[0, 2], rel[1, 2])) + length * abs(
+            float(np.arctan2(rel[1, 0], rel[0, 0]))
+        )
+
+    def path_deviation(self, twist: Array) -> tuple[Array, float]:
+        """Offset of the body from the closest point of the commanded path.
+
+        The path is the command's arc (or line, or point) from ``path_start``. Returns the
+        body-frame offset [m] (2,) and the heading error [rad] (body yaw minus the path's
+        heading there; 0 for a turn on the spot, which asks for no heading).
         """
         rel = np.linalg.inv(self.path_start) @ self.pose
         p = rel[:2, 2]
         vx, vy, omega = twist
+        yaw = float(np.arctan2(rel[1, 0], rel[0, 0]))
+        heading_error = 0.0
         if abs(omega) * STRAIGHT_SPEED_RATIO < np.hypot(vx, vy):
             direction = np.array([vx, vy]) / np.hypot(vx, vy)
             closest = (p @ direction) * direction
+            heading_error = yaw
         elif np.hypot(vx, vy) < 1e-9:
             closest = np.zeros(2)
         else:
@@ -62,5 +97,8 @@ class Odometry:
             radial = p - centre
             dist = float(np.hypot(*radial))
             closest = centre + radial * (np.hypot(*centre) / dist) if dist > 1e-12 else p
+            swept = np.arctan2(-centre[0] * radial[1] + centre[1] * radial[0], -centre @ radial)
+            heading_error = yaw - float(swept)
         deviation: Array = rel[:2, :2].T @ (p - closest)
-        return deviation
+        wrapped = (heading_error + np.pi) % (2.0 * np.pi) - np.pi
+        return deviation, float(wrapped)

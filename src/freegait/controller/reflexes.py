@@ -20,13 +20,19 @@ Array = NDArray[np.float64]
 
 #: Fewest feet that can hold the robot statically.
 MIN_SUPPORT = 3
+#: A swing refused this often, or lasting this many nominal swings, is failing: a lost
+#: foothold beside it outranks it.
+FAILING_REFUSALS = 2
+FAILING_SWINGS = 2.0
 
 
 class LostFootholdReflex:
     """A supporting leg whose contact has been off for ``contact_loss_time`` steps again.
 
-    Short dropouts of the sensor are ignored. The leg re-steps (counted as a retry) when its
-    ring neighbours are supporting and more than three feet support.
+    Short dropouts of the sensor are ignored. The leg re-steps (counted as a retry) when more
+    than three feet support and its ring neighbours support. A lost foothold outranks a
+    neighbour's failing swing (refused twice, or in the air for two nominal swings): that
+    swing is aborted to its lift-off point so that the lost leg's turn comes.
 
     Attributes:
         resteps: re-steps since reset.
@@ -42,36 +48,61 @@ class LostFootholdReflex:
         self._lost_since = [None] * len(self._neighbours)
         self.resteps = 0
 
+    def _failing(self, age: float, refusals: int) -> bool:
+        """A swing that has been refused twice or lasted two nominal swings is failing."""
+        return refusals >= FAILING_REFUSALS or age >= FAILING_SWINGS * self._config.swing_time
+
+    def lost(self, t: float) -> list[int]:
+        """Supporting legs whose foothold has been lost for good at time ``t`` [s]."""
+        limit = self._config.contact_loss_time
+        return [
+            leg for leg, since in enumerate(self._lost_since)
+            if since is not None and t - since >= limit
+        ]
+
     def update(
-        self, t: float, legs: Legs, contact: NDArray[np.bool_], lift: Callable[[int], None]
+        self,
+        t: float,
+        legs: Legs,
+        contact: NDArray[np.bool_],
+        lift: Callable[[int], None],
+        abort: Callable[[int], None],
     ) -> None:
-        """Re-step lost footholds through ``lift``; then judge ``legs.sensed``/``bearing``."""
-        n = legs.n
-        for leg in range(n):
+        """Re-step lost footholds through ``lift`` (aborting failing neighbours' swings
+        through ``abort``); then judge ``legs.sensed`` and ``legs.bearing``."""
+        for leg in range(legs.n):
             if not legs.stance[leg] or contact[leg]:
                 self._lost_since[leg] = None
             elif self._lost_since[leg] is None:
                 self._lost_since[leg] = t
-        for leg in range(n):
-            since = self._lost_since[leg]
-            if since is None or t - since < self._config.contact_loss_time:
+        for leg in self.lost(t):
+            if not legs.stance[leg] or legs.stance.sum() <= MIN_SUPPORT:
                 continue
-            if legs.stance[self._neighbours[leg]].all() and legs.stance.sum() > MIN_SUPPORT:
+            if legs.stance[self._neighbours[leg]].all():
                 lift(leg)
                 self.resteps += 1
                 self._lost_since[leg] = None
+                continue
+            for other in self._neighbours[leg]:
+                swing = legs.swings.get(int(other))
+                failing = swing is not None and self._failing(swing.age, swing.retries)
+                if swing is not None and failing and not swing.aborting:
+                    abort(int(other))
         legs.sensed = legs.stance & contact
         legs.bearing = legs.sensed if legs.sensed.sum() >= MIN_SUPPORT else legs.stance.copy()
 
 
 class CatchReflex:
-    """Put swinging feet straight down when the sensed support no longer holds the body.
+    """Put swinging feet down at once when the bearing feet no longer hold the body.
 
     A foot that landed on the rim of a hole can slide in once it is loaded. When the body
-    tilts faster than ``tip_rate`` beyond what the posture balance commanded, while the feet
-    that sense contact leave the centre of mass outside their polygon, for ``catch_time``,
-    every swinging foot still in the air is lowered where it is, to catch the robot; it then
-    steps on from there as usual.
+    tilts faster than ``tip_rate`` beyond what the posture balance commanded, while the
+    feet that sense contact leave the centre of mass outside their polygon, for
+    ``catch_time``, every swinging foot still in the air is lowered onto its nearest
+    candidate not yet refused (or its lift-off point) to catch the robot. Fewer than three
+    sensed feet are not judged as if they were all that holds the robot (their "polygon"
+    says nothing): the unexpected tilt alone then decides. The reflex then rests for
+    ``catch_refractory_time`` and lowers one swing at most ``catch_budget`` times.
 
     Attributes:
         catches: times the reflex fired since reset.
@@ -81,11 +112,13 @@ class CatchReflex:
         self._config = config
         self._attitude: Array | None = None
         self._tipping_since: float | None = None
+        self._resting_until = -np.inf
         self.catches = 0
 
     def reset(self) -> None:
         self._attitude = None
         self._tipping_since = None
+        self._resting_until = -np.inf
         self.catches = 0
 
     def update(
@@ -97,28 +130,38 @@ class CatchReflex:
         legs: Legs,
         com: Array,
         gravity: Array,
-    ) -> None:
-        """``attitude`` is (roll, pitch) [rad]; ``commanded_tilt`` the posture step of last tick."""
+    ) -> list[int]:
+        """The swinging legs to lower now. ``attitude`` is (roll, pitch) [rad];
+        ``commanded_tilt`` the posture step of last tick."""
+        cfg = self._config
         previous, self._attitude = self._attitude, attitude
-        if not legs.swings or previous is None or dt <= 0.0:
+        if not legs.swings or previous is None or dt <= 0.0 or t < self._resting_until:
             self._tipping_since = None
-            return
+            return []
         # Tilting that the posture balance did not command: the feet rotated by (droll,
         # dpitch) in the body frame turn the body by about minus that.
         unexpected = (attitude - previous) + commanded_tilt
-        tilting = float(np.max(np.abs(unexpected))) > self._config.tip_rate * dt
-        margin = static_margin(com, legs.feet[legs.sensed], gravity)
-        if margin >= 0.0 or not tilting:
+        tilting = float(np.max(np.abs(unexpected))) > cfg.tip_rate * dt
+        if not tilting or self._sensed_support_holds(legs, com, gravity):
             self._tipping_since = None
-            return
+            return []
         if self._tipping_since is None:
             self._tipping_since = t
-        if t - self._tipping_since < self._config.catch_time:
-            return
-        for swing in legs.swings.values():
-            if swing.phase is not SwingPhase.LOWER or len(swing.candidates) != 1:
-                swing.candidates = np.array([[swing.foot[0], swing.foot[1], swing.liftoff[2]]])
-                swing.retrying = True
-                swing.set_phase(SwingPhase.LOWER)
-        self.catches += 1
+        if t - self._tipping_since < cfg.catch_time:
+            return []
         self._tipping_since = None
+        lowered = [
+            leg for leg, swing in legs.swings.items()
+            if swing.catches < cfg.catch_budget
+            and (swing.phase is not SwingPhase.LOWER or len(swing.candidates) != 1)
+        ]
+        if lowered:
+            self.catches += 1
+            self._resting_until = t + cfg.catch_refractory_time
+        return lowered
+
+    @staticmethod
+    def _sensed_support_holds(legs: Legs, com: Array, gravity: Array) -> bool:
+        if legs.sensed.sum() < MIN_SUPPORT:
+            return False
+        return static_margin(com, legs.feet[legs.sensed], gravity) >= 0.0

@@ -4,8 +4,8 @@ A swing has three phases, all in the body frame: LIFT straight up to the apex, T
 horizontally to the target above the chosen foothold, LOWER straight down until the foot
 senses contact. A foot that reaches the bottom of its workspace without contact has found
 no support there (a hole, a forbidden cell): it is lifted again and sent to the next
-candidate around the intended AEP. When every candidate has been refused the foot returns
-to where it lifted off, the one point known to bear it.
+candidate around the intended AEP. Every swing ends: when its candidates or its budget (time,
+refusals) run out, the foot returns to where it lifted off, the one point known to bear it.
 """
 
 from __future__ import annotations
@@ -56,9 +56,13 @@ class Swing:
         apex_z: transfer height [m].
         phase: current phase.
         retries: refused footholds in this swing.
-        elapsed: time [s] since lift-off.
+        elapsed: time [s] since the current attempt began (lift-off or the last refusal).
         phase_time: time [s] since the current phase began.
         retrying: this attempt follows a refused foothold.
+        refused_xy: refused spots (x, y) [m] in the odometry frame, fixed on the ground.
+        age: time [s] since lift-off.
+        catches: times the catch reflex lowered this swing.
+        aborting: the swing gave up its search and returns to its lift-off point.
     """
 
     foot: Array
@@ -71,7 +75,10 @@ class Swing:
     elapsed: float = 0.0
     phase_time: float = 0.0
     retrying: bool = False
-    refused: list[Array] = field(default_factory=list)
+    refused_xy: list[tuple[float, float]] = field(default_factory=list)
+    age: float = 0.0
+    catches: int = 0
+    aborting: bool = False
 
     def set_phase(self, phase: SwingPhase) -> None:
         self.phase = phase
@@ -93,13 +100,13 @@ class Swing:
         return self.candidates[0] if len(self.candidates) else self.liftoff
 
     def move_with_body(self, feet_transform: Array) -> None:
-        """Carry the stored ground points along when the body moves by ``feet_transform``.
+        """Carry the lift-off point along when the body moves by ``feet_transform``.
 
-        Footholds are fixed on the ground, so in the body frame they move like the
-        supporting feet. The foot itself and the intended AEP are body-frame targets.
+        It is fixed on the ground, so in the body frame it moves like the supporting feet.
+        The foot itself, the intended AEP and the candidates are body-frame targets; refused
+        spots are kept in the odometry frame and need no update.
         """
         self.liftoff = transform_points(feet_transform, self.liftoff)
-        self.refused = [transform_points(feet_transform, p) for p in self.refused]
 
 
 @dataclass(frozen=True)
@@ -145,6 +152,7 @@ def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
     """
     foot = swing.foot
     swing.elapsed += dt
+    swing.age += dt
     swing.phase_time += dt
     if swing.phase is SwingPhase.LIFT:
         foot[2] = min(foot[2] + limits.vertical_speed * dt, swing.apex_z)

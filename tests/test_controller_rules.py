@@ -1,0 +1,246 @@
+"""The rules that keep a physical robot walking, each in a constructed situation.
+
+Swing budget, refused-spot memory, catch refractory time and budget, deadlock by progress,
+re-step priority over a failing swing, contact hysteresis, gyro odometry.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from freegait.command import DrivingCommand
+from freegait.controller import ControllerConfig, FreeGaitController, Observation, Sensors
+from freegait.controller.deadlock import DeadlockMonitor, Recovery
+from freegait.controller.footholds import FootholdSearch
+from freegait.controller.legs import Legs
+from freegait.controller.odometry import Odometry
+from freegait.controller.reflexes import CatchReflex, LostFootholdReflex
+from freegait.controller.sensing import ContactFilter
+from freegait.controller.swing import SwingPhase
+from freegait.geometry import rot_z
+from freegait.robot import builtin_robot
+
+ROBOT = builtin_robot("hexapod")
+CFG = ControllerConfig()
+
+
+def _search(odometry: Odometry | None = None) -> FootholdSearch:
+    ws = ROBOT.workspaces
+    top = ws.centre[:, 2] + ws.z_above
+    return FootholdSearch(CFG, ROBOT.references_in_body, ws, top, odometry or Odometry())
+
+
+def _swing(search: FootholdSearch, leg: int = 0):
+    refs = ROBOT.references_in_body
+    return search.start_swing(leg, refs[leg], refs[leg] + np.array([0.02, 0.0, 0.0]))
+
+
+def test_a_refused_spot_is_never_tried_again_within_the_clearance() -> None:
+    search = _search()
+    swing = _swing(search)
+    for _ in range(5):
+        swing.foot[:2] = swing.target[:2]  # the foot went down on its target and was refused
+        search.refuse(0, swing)
+        refused = np.array(swing.refused_xy)
+        left = swing.candidates[:, :2]
+        dx = left[:, None, 0] - refused[None, :, 0]
+        dy = left[:, None, 1] - refused[None, :, 1]
+        gaps = np.hypot(dx, dy)
+        assert np.all(gaps > CFG.hole_clearance)
+    assert search.retries == 5 and len(swing.refused_xy) == 5
+
+
+def test_refused_spots_stay_on_the_ground_while_the_body_moves() -> None:
+    odometry = Odometry()
+    search = _search(odometry)
+    swing = _swing(search)
+    swing.foot[:2] = swing.target[:2]
+    spot_in_body = swing.foot[:2].copy()
+    search.refuse(0, swing)
+    # The body advances 5 cm and turns 0.1 rad: the spot, fixed on the ground, moves in the
+    # body frame by the inverse motion.
+    feet_transform = np.eye(4)
+    feet_transform[:3, :3] = rot_z(-0.1)
+    feet_transform[:3, 3] = rot_z(-0.1) @ np.array([-0.05, 0.0, 0.0])
+    odometry.move(feet_transform)
+    expected = (feet_transform[:3, :3] @ np.append(spot_in_body, 0.0) + feet_transform[:3, 3])[:2]
+    back = odometry.odometry_to_body_xy(np.array(swing.refused_xy))[0]
+    np.testing.assert_allclose(back, expected, atol=1e-12)
+
+
+def test_a_swing_over_its_refusal_budget_goes_back_to_its_liftoff_point() -> None:
+    search = _search()
+    swing = _swing(search)
+    for _ in range(CFG.swing_budget_refusals):
+        swing.foot[:2] = swing.target[:2]
+        search.refuse(0, swing)
+    assert swing.aborting and search.aborts == 1
+    assert len(swing.candidates) == 0
+    np.testing.assert_array_equal(swing.target, swing.liftoff)
+
+
+def test_a_swing_over_its_time_budget_is_aborted_by_the_controller() -> None:
+    ctl = FreeGaitController(ROBOT)
+    feet = ROBOT.references_in_body.copy()
+    ctl.reset(Sensors(0.0, feet, np.ones(6, bool), 0.0, 0.0))
+    go = DrivingCommand()
+    t, aborted_at = 0.0, None
+    for _ in range(600):
+        t += 0.01
+        stance = np.array([p == "support" for p in ctl.stats.phases])
+        # The ground never answers a swinging foot: no contact except where it stands.
+        action = ctl.step(Observation(Sensors(t, feet, stance, 0.0, 0.0), go))
+        feet = action.feet_in_body
+        if ctl.stats.aborts and aborted_at is None:
+            aborted_at = t
+    assert aborted_at is not None
+    # Refusals come every ~0.4 s, so the refusal budget or the time budget ends the swing
+    # well before the time budget doubles.
+    assert aborted_at <= 2 * CFG.swing_budget_time
+
+
+def test_catch_reflex_rests_after_firing_and_has_a_budget_per_swing() -> None:
+    cfg = ControllerConfig(catch_time=0.01, catch_refractory_time=0.5, catch_budget=2)
+    reflex = CatchReflex(cfg)
+    legs = Legs(ROBOT.references_in_body.copy())
+    search = _search()
+    legs.swings[0] = _swing(search)
+    legs.stance[0] = False
+    legs.sensed = legs.stance.copy()
+    legs.sensed[1:3] = False  # two feet lost their contact: the sensed support is 3 feet
+    com = np.array([0.0, 0.0, 0.0])
+    gravity = np.array([0.0, 0.0, -1.0])
+    fired = []
+    pitch = 0.0
+    for k in range(150):
+        t = 0.01 * k
+        pitch += 0.03  # 3 rad/s: tipping
+        lowered = reflex.update(t, 0.01, np.array([0.0, pitch]), np.zeros(2), legs, com, gravity)
+        for leg in lowered:
+            search.catch_target(leg, legs.swings[leg])
+            fired.append(t)
+        legs.swings[0].phase = SwingPhase.TRANSFER  # the swing tries to go on
+    # Lowered twice (the budget), the second time only after the refractory time.
+    assert len(fired) == 2
+    assert fired[1] - fired[0] >= cfg.catch_refractory_time - 1e-9
+
+
+def test_catch_reflex_lowers_onto_a_spot_not_refused() -> None:
+    search = _search()
+    swing = _swing(search)
+    swing.foot[:2] = swing.target[:2]
+    search.refuse(0, swing)  # refused here; the foot is now right above the refused spot
+    search.catch_target(0, swing)
+    refused = np.array(swing.refused_xy[0])
+    assert swing.phase is SwingPhase.LOWER
+    assert np.hypot(*(swing.target[:2] - refused)) > CFG.hole_clearance
+
+
+def test_deadlock_by_progress_escalates_and_resets_on_progress() -> None:
+    cfg = ControllerConfig(progress_window=1.0, progress_threshold=0.01)
+    monitor = DeadlockMonitor(cfg, ROBOT.characteristic_length)
+    odometry = Odometry()
+    found = []
+    for k in range(400):
+        t = 0.01 * k
+        recovery = monitor.judge_progress(
+            t, moving=True, new_command=k == 0, steps=0, odometry=odometry
+        )
+        if recovery is not None:
+            found.append((round(t, 2), recovery))
+    assert [r for _, r in found[:3]] == [
+        Recovery.ABORT_SWINGS, Recovery.RESTEP_LOST, Recovery.ESCAPE
+    ]
+    assert found[0][0] >= cfg.progress_window - 1e-9
+    # Progress resets the escalation: after moving, the first recovery is again an abort.
+    step = np.eye(4)
+    step[0, 3] = -0.05
+    odometry.move(step)
+    for k in range(400, 600):
+        t = 0.01 * k
+        recovery = monitor.judge_progress(t, moving=True, new_command=False, steps=0,
+                                          odometry=odometry)
+        if recovery is not None:
+            assert recovery is Recovery.ABORT_SWINGS
+            break
+    else:
+        raise AssertionError("no deadlock after progress stopped again")
+
+
+def test_no_deadlock_while_steps_complete_and_the_body_progresses() -> None:
+    cfg = ControllerConfig(progress_window=1.0)
+    monitor = DeadlockMonitor(cfg, ROBOT.characteristic_length)
+    odometry = Odometry()
+    step = np.eye(4)
+    step[0, 3] = -0.003  # 0.3 m/s
+    for k in range(300):
+        odometry.move(step)
+        assert monitor.judge_progress(0.01 * k, moving=True, new_command=k == 0,
+                                      steps=k // 40, odometry=odometry) is None
+
+
+def test_a_lost_foothold_outranks_a_neighbours_failing_swing() -> None:
+    reflex = LostFootholdReflex(CFG, ROBOT.neighbours)
+    legs = Legs(ROBOT.references_in_body.copy())
+    search = _search()
+    leg, neighbour = 1, int(ROBOT.neighbours[1][0])
+    legs.swings[neighbour] = _swing(search, neighbour)
+    legs.stance[neighbour] = False
+    legs.swings[neighbour].age = 3 * CFG.swing_time  # a failing swing
+    contact = legs.stance.copy()
+    contact[leg] = False  # leg 1 stands but senses nothing: its foothold is lost
+    aborted: list[int] = []
+    lifted: list[int] = []
+    for k in range(40):
+        reflex.update(0.01 * k, legs, contact, lifted.append, aborted.append)
+    assert aborted and aborted[0] == neighbour
+    assert not lifted  # the neighbour is still in the air: the lost leg waits for it
+    # Once the neighbour has landed, the lost leg re-steps.
+    del legs.swings[neighbour]
+    legs.stance[neighbour] = True
+    reflex.update(0.5, legs, contact, lifted.append, aborted.append)
+    assert lifted == [leg]
+
+
+def test_contact_hysteresis_ignores_short_dropouts_but_not_long_ones() -> None:
+    contact = ContactFilter(1, off_time=0.03)
+    on, off = np.array([True]), np.array([False])
+    assert contact.update(0.00, on)[0]
+    assert contact.update(0.01, off)[0]  # a bounce: still in contact
+    assert contact.update(0.02, off)[0]
+    assert not contact.update(0.04, off)[0]  # off for longer than off_time: lost
+    assert contact.update(0.05, on)[0]  # made again at once
+
+
+def test_gyro_odometry_sees_yaw_the_feet_did_not_command() -> None:
+    commanded = np.eye(4)
+    commanded[0, 3] = -0.01  # straight ahead 1 cm
+    plain, gyro = Odometry(), Odometry()
+    for _ in range(100):
+        plain.move(commanded)
+        gyro.move(commanded, measured_yaw=0.002)  # the body slips round at 0.2 rad/s
+    assert abs(plain.yaw) < 1e-12
+    assert abs(gyro.yaw - 0.2) < 1e-9
+    # The path (straight from the start pose) is now off by the yaw: the heading error the
+    # path return corrects.
+    _, heading_error = gyro.path_deviation(np.array([1.0, 0.0, 0.0]))
+    assert abs(heading_error - 0.2) < 1e-9
+
+
+def test_path_return_turns_the_body_back_to_the_paths_heading() -> None:
+    from freegait.controller.body import BodyMotion
+    from freegait.controller.plan import CommandPlan
+
+    odometry = Odometry()
+    odometry.move(np.eye(4), measured_yaw=0.2)  # slipped 0.2 rad to the left
+    plan = CommandPlan.build(
+        DrivingCommand(), ROBOT.references_in_body, ROBOT.workspaces,
+        ROBOT.characteristic_length, CFG.speed, CFG.stroke_fraction,
+    )
+    body = BodyMotion(CFG, ROBOT.references_in_body, ROBOT.workspaces,
+                      ROBOT.characteristic_length)
+    shift, yaw = body._path_return(0.01, odometry, plan)
+    # The feet turn left (positive) so that the body turns right, at the bounded rate.
+    assert yaw > 0.0
+    assert abs(yaw) <= 0.5 * CFG.yaw_rate * 0.01 + 1e-15
+    np.testing.assert_allclose(shift, 0.0, atol=1e-12)
