@@ -219,16 +219,31 @@ def test_ctrl_c_during_run_exits_130_with_one_line(
     assert not out.exists() or not list(out.iterdir())
 
 
-def test_an_interrupted_result_is_written_with_its_flag(tmp_path: Path) -> None:
-    import types
+def test_ctrl_c_mid_run_keeps_what_was_simulated(
+    short_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import freegait.run
 
-    result = run_episode(load_scenario(SHORT), progress=False)
-    partial = types.SimpleNamespace(**vars(result), interrupted=True)
-    files = write_outputs(partial, tmp_path / "out")
-    metrics = json.loads(files["metrics.json"].read_text())
-    assert metrics["interrupted"] is True
-    assert "interrupted" not in json.loads(write_outputs(result, tmp_path / "o2")["metrics.json"]
-                                           .read_text())
+    real = freegait.run.run_episode
+
+    def ctrl_c_at_tick_50(scenario: object, **kw: object) -> object:
+        def on_tick(tick: int, truth: object) -> None:
+            if tick == 49:
+                raise KeyboardInterrupt
+
+        return real(scenario, on_tick=on_tick, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(freegait.run, "run_episode", ctrl_c_at_tick_50)
+    out = tmp_path / "out"
+    assert cli.main(["run", str(short_file), "--out", str(out)]) == 130
+    captured = capsys.readouterr()
+    assert "interrupted" in _one_error_line(captured.err)
+    assert "outputs in" in captured.out  # the summary of what ran
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["interrupted"] is True and metrics["ticks"] == 50
+    for name in OUTPUT_FILES:
+        assert (out / name).is_file(), name
 
 
 def test_outputs_rerun_from_any_directory_with_their_robot_file(
@@ -291,15 +306,28 @@ def test_log_follows_the_loop() -> None:
 
 
 def test_progress_off_a_terminal_writes_no_carriage_returns(
-    capsys: pytest.CaptureFixture[str],
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    from freegait import run
+
     scenario = load_scenario(SHORT)
     run_episode(scenario, progress=True)  # stderr captured: not a terminal
     assert "\r" not in capsys.readouterr().err
     run_episode(scenario, progress=False)
     assert capsys.readouterr().err == ""
-    run_episode(scenario, progress=None)  # 2 s of kinematic simulation is far below 3 s
+    # Automatic: a bar only when the episode is expected to outlast the threshold.
+    monkeypatch.setattr(run, "PROGRESS_AFTER_S", 1e9)
+    run_episode(scenario, progress=None)
     assert capsys.readouterr().err == ""
+    monkeypatch.setattr(run, "PROGRESS_AFTER_S", 0.0)
+    monkeypatch.setattr(run, "progress_bar", lambda *a, **k: progress_bar(*a, **k,
+                                                                        stream=_Terminal()))
+    opened: list[object] = []
+    real_open = run._Progress._open
+    monkeypatch.setattr(run._Progress, "_open",
+                        lambda self, done: (opened.append(done), real_open(self, done)))
+    run_episode(scenario, progress=None)
+    assert opened == [run.PROGRESS_PROBE_TICKS]  # the bar opened once the episode proved long
 
 
 class _Terminal(io.StringIO):

@@ -12,12 +12,11 @@ from freegait.results import (
     _median,
     _num,
     _rate,
-    balance_sweep,
-    delay_sweep,
-    gait_sweep,
-    stance_sweep,
+    study_spec,
 )
-from freegait.sweep.spec import load_sweep
+from freegait.results.config import DELAYS
+from freegait.results.studies import STUDIES, episodes_data, scenario_data
+from freegait.scenario import scenario_from_dict
 
 
 def cell(values, rate, speed=0.1):
@@ -58,18 +57,35 @@ def test_cells_and_formatting():
 
 def test_the_study_sweeps_are_valid_sweep_files():
     cfg = ResultsConfig(seeds=2, duration=2.0)
-    sizes = {}
-    for make in (gait_sweep, balance_sweep, delay_sweep, stance_sweep):
-        spec = load_sweep(make(cfg))
-        sizes[spec.name] = spec
-    assert set(sizes) == {"gaits", "balance", "delay", "stances"}
-    from freegait.sweep.grid import expand
+    sizes = {name: study_spec(name, cfg) for name in STUDIES}
+    assert {s.name for s in sizes.values()} == {"gaits", "balance", "delay", "stances"}
+    from freegait.sweep.grid import check_axes, expand
 
+    for spec in sizes.values():
+        check_axes(spec)  # every axis value is a valid scenario field
     # Every gait, density and command, on `seeds` terrains each.
     assert len(expand(sizes["gaits"])) == len(GAITS) * len(DENSITIES) * 2 * cfg.seeds
+    assert sizes["gaits"].base["duration"] == 2.0
     assert len(expand(sizes["stances"])) == 100
+    axes = {a.name: a.values for a in sizes["gaits"].axes}
+    assert axes["controller.gait"] == GAITS and axes["terrain.density"] == DENSITIES
+    assert {a.name: a.values for a in sizes["delay"].axes}["controller.duty_delay"] == DELAYS
+    # Seeds scale with the option, with a floor: balance max(5, seeds // 3).
+    assert len(study_spec("balance", ResultsConfig(seeds=30)).axes[-1].values) == 10
+    assert len(sizes["balance"].axes[-1].values) == 5
     with pytest.raises(ConfigError):
         ResultsConfig(seeds=0)
     with pytest.raises(ConfigError) as err:
         ResultsConfig(workers=0)
     assert err.value.field == "--workers"
+
+
+def test_the_single_episodes_are_valid_scenarios():
+    data = episodes_data()
+    scenario_from_dict(scenario_data(data["flat_ground"]))
+    names = []
+    for case in data["mujoco"]:
+        s = scenario_from_dict(scenario_data(case, sim="mujoco"))
+        assert s.sim == "mujoco" and s.duration == 10.0
+        names.append(case["name"])
+    assert "crab 90 deg, flat" in names and len(names) == 7

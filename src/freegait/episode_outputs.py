@@ -63,8 +63,7 @@ def write_outputs(result: Any, out_dir: str | Path) -> dict[str, Path]:
 
     All files are published together (:class:`~freegait.outputs.AtomicFiles`): an
     interrupted or failed write leaves none of them. ``result`` is a
-    :class:`~freegait.run.EpisodeResult`; one flagged ``interrupted`` (stopped early) gets
-    ``"interrupted": true`` in its metrics.
+    :class:`~freegait.run.EpisodeResult`.
 
     Returns:
         The written files, by name.
@@ -72,11 +71,8 @@ def write_outputs(result: Any, out_dir: str | Path) -> dict[str, Path]:
     from freegait import plots
 
     log, scenario = result.log, result.scenario
-    metrics = dict(result.metrics)
-    if getattr(result, "interrupted", False):
-        metrics["interrupted"] = True
     with AtomicFiles(out_dir) as files:
-        files.write("metrics.json", to_json(metrics))
+        files.write("metrics.json", to_json(result.metrics))
         log.save(files.path("log.npz"))
         plots.gait_diagram(log, files.path("gait.png"))
         if scenario is not None:
