@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import argparse
 import importlib.util
 import io
 import json
 import math
+import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -428,3 +431,50 @@ def test_run_mujoco_with_video(tmp_path: Path) -> None:
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["ticks"] == 50
     assert not [p for p in out.iterdir() if p.name.startswith(".")]
+
+
+def _shape(line: str) -> str:
+    """A summary line with its numbers blanked."""
+    return re.sub(r"-?\d+(\.\d+)?", "#", line)
+
+
+def test_readme_summary_is_what_the_code_prints(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    root = Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text(encoding="utf-8")
+    command = re.search(r"\(`freegait run (\S+) --out (\S+)`;", readme)
+    assert command is not None
+    scenario, out_name = command.groups()
+    sample = readme.split("Each run prints a short summary", 1)[1].split("```text\n", 1)[1]
+    sample_lines = sample.split("```", 1)[0].rstrip("\n").splitlines()
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "examples").mkdir()
+    shutil.copy(root / scenario, tmp_path / scenario)
+    assert cli.main(["run", scenario, "--out", out_name]) == 0
+    printed = capsys.readouterr().out.rstrip("\n").splitlines()
+    assert [_shape(x) for x in printed] == [_shape(x) for x in sample_lines]
+    # Everything but the wall time is the same number, too.
+    wall = re.compile(r"simulated in [\d.]+ s")
+    assert [wall.sub("", x) for x in printed] == [wall.sub("", x) for x in sample_lines]
+
+
+def test_readme_synopsis_lists_every_option() -> None:
+    root = Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text(encoding="utf-8")
+    synopsis = readme.split("## Command line", 1)[1].split("```sh\n", 1)[1].split("```", 1)[0]
+    parser = cli.parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, command in sub.choices.items():
+        lines = [x for x in synopsis.splitlines() if x.startswith(f"freegait {name}")]
+        assert lines, f"freegait {name} missing from the README synopsis"
+        i = synopsis.splitlines().index(lines[0])
+        text = lines[0]
+        for follow in synopsis.splitlines()[i + 1:]:
+            if not follow.startswith(" "):
+                break
+            text += follow
+        for action in command._actions:
+            for option in action.option_strings:
+                if option.startswith("--") and option != "--help":
+                    assert option in text, f"{option} of freegait {name} not in the synopsis"
