@@ -49,7 +49,7 @@ def self_contained_source(scenario: Scenario) -> tuple[str, Path | None]:
         doc = tomlkit.parse(scenario.source)
         if "robot" not in doc:
             doc["robot"] = tomlkit.table()
-        doc["robot"]["model"] = copy_name  # type: ignore[index]
+        doc["robot"]["model"] = copy_name
         text = tomlkit.dumps(doc)
     else:  # built in code: no text to keep
         text = f'[robot]\nmodel = "{copy_name}"\n'

@@ -118,8 +118,8 @@ def summarize(
             "metrics": {},
         }
         for m_index, name in enumerate(metric_keys):
-            vals = [_number(m.get(name)) for m in metrics if m]
-            vals = [v for v in vals if v is not None]
+            raw = [_number(m.get(name)) for m in metrics if m]
+            vals = [v for v in raw if v is not None]
             if not vals:
                 cell["metrics"][name] = {"n": 0, "median": None, "ci95": None}
                 continue
