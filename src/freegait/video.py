@@ -268,7 +268,7 @@ class VideoRecorder:
         data = mujoco.MjData(model)
         bar = None
         if self.progress or (self.progress is None and len(self._pending) >= PROGRESS_FRAMES):
-            from freegait.progress import progress_bar
+            from freegait.terminal_progress import progress_bar
 
             bar = progress_bar(len(self._pending), "rendering", "frame")
         try:
