@@ -230,27 +230,19 @@ img, video { max-width: 100%; height: auto; border: 1px solid #ddd; }
 """
 
 
-def render_report(source: Any, out_dir: str | os.PathLike[str]) -> str:
-    """The HTML text of the report (see :func:`write_report`)."""
-    out = Path(out_dir)
-    src = _Sources(source, out)
-    m = src.metrics
-    esc = html.escape
+def _title(meta: Mapping[str, Any]) -> str:
     title = "freegait episode"
-    if src.meta.get("robot"):
-        title += f": {src.meta['robot']}"
-        terrain = src.meta.get("terrain")
+    if meta.get("robot"):
+        title += f": {meta['robot']}"
+        terrain = meta.get("terrain")
         if isinstance(terrain, Mapping) and terrain.get("kind"):
             title += f" on {terrain['kind']} terrain"
-        if src.meta.get("sim"):
-            title += f" ({src.meta['sim']})"
-    parts = [
-        "<!DOCTYPE html>",
-        '<html lang="en"><head><meta charset="utf-8">',
-        '<meta name="viewport" content="width=device-width, initial-scale=1">',
-        f"<title>{esc(title)}</title><style>{_STYLE}</style></head><body>",
-        f"<h1>{esc(title)}</h1>",
-    ]
+        if meta.get("sim"):
+            title += f" ({meta['sim']})"
+    return title
+
+
+def _verdict(m: Mapping[str, Any]) -> list[str]:
     falls = m.get("falls")
     verdict = []
     if isinstance(falls, int):
@@ -262,31 +254,31 @@ def render_report(source: Any, out_dir: str | os.PathLike[str]) -> str:
         verdict.append(f"mean speed {m['mean_speed_mps']:.3f} m/s")
     if m.get("stalled"):
         verdict.append('<span class="flag-bad">stalled</span>')
-    if verdict:
-        parts.append(f"<p>{' &middot; '.join(verdict)}</p>")
+    return [f"<p>{' &middot; '.join(verdict)}</p>"] if verdict else []
 
-    parts.append('<h2 id="summary">Summary</h2><table class="summary">')
-    for name, value in _summary_rows(src):
-        parts.append(f"<tr><th>{esc(name)}</th><td>{esc(value)}</td></tr>")
-    parts.append("</table>")
 
+def _video(src: _Sources) -> list[str]:
     video = src.file("video.mp4")
-    if video is not None:
-        poster = src.file("poster.png")
-        poster_attr = (f' poster="data:image/png;base64,{_b64(poster.read_bytes())}"'
-                       if poster is not None else "")
-        parts.append('<h2 id="video">Video</h2>')
-        parts.append(
-            f'<video id="episode-video" controls muted playsinline preload="metadata"'
-            f'{poster_attr}><source type="video/mp4" '
-            f'src="data:video/mp4;base64,{_b64(video.read_bytes())}">'
-            "Your browser cannot play embedded H.264 video.</video>"
-        )
-        parts.append('<p>Also beside this page: <a href="video.mp4">video.mp4</a>. '
-                     "The red arrow is the commanded direction of motion, the green lines the "
-                     "support polygon.</p>")
+    if video is None:
+        return []
+    poster = src.file("poster.png")
+    poster_attr = (f' poster="data:image/png;base64,{_b64(poster.read_bytes())}"'
+                   if poster is not None else "")
+    return [
+        '<h2 id="video">Video</h2>',
+        f'<video id="episode-video" controls muted playsinline preload="metadata"'
+        f'{poster_attr}><source type="video/mp4" '
+        f'src="data:video/mp4;base64,{_b64(video.read_bytes())}">'
+        "Your browser cannot play embedded H.264 video.</video>",
+        '<p>Also beside this page: <a href="video.mp4">video.mp4</a>. '
+        "The red arrow is the commanded direction of motion, the green lines the "
+        "support polygon.</p>",
+    ]
 
-    parts.append('<h2 id="plots">Plots</h2>')
+
+def _plots(src: _Sources) -> list[str]:
+    esc = html.escape
+    parts = ['<h2 id="plots">Plots</h2>']
     for name, caption in PLOTS:
         data = src.plot(name)
         if data is None:
@@ -298,10 +290,14 @@ def render_report(source: Any, out_dir: str | os.PathLike[str]) -> str:
             f'width="{w}" height="{h}" src="data:image/png;base64,{_b64(data)}">'
             f"<figcaption>{esc(caption)}</figcaption></figure>"
         )
+    return parts
 
-    parts.append('<h2 id="metrics">Metrics</h2>')
-    parts.append('<table id="metrics-table"><tr><th>metric</th><th>value</th><th>unit</th>'
-                 "<th>meaning</th></tr>")
+
+def _metrics_table(m: Mapping[str, Any]) -> list[str]:
+    esc = html.escape
+    parts = ['<h2 id="metrics">Metrics</h2>',
+             '<table id="metrics-table"><tr><th>metric</th><th>value</th><th>unit</th>'
+             "<th>meaning</th></tr>"]
     for key, value in m.items():
         raw = esc(to_json(value, indent=None), quote=True)
         parts.append(
@@ -311,7 +307,29 @@ def render_report(source: Any, out_dir: str | os.PathLike[str]) -> str:
             f"{esc(METRIC_HELP.get(key, ''))}</td></tr>"
         )
     parts.append("</table>")
+    return parts
 
+
+def render_report(source: Any, out_dir: str | os.PathLike[str]) -> str:
+    """The HTML text of the report (see :func:`write_report`)."""
+    src = _Sources(source, Path(out_dir))
+    esc = html.escape
+    title = _title(src.meta)
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        f"<title>{esc(title)}</title><style>{_STYLE}</style></head><body>",
+        f"<h1>{esc(title)}</h1>",
+        *_verdict(src.metrics),
+        '<h2 id="summary">Summary</h2><table class="summary">',
+        *(f"<tr><th>{esc(name)}</th><td>{esc(value)}</td></tr>"
+          for name, value in _summary_rows(src)),
+        "</table>",
+        *_video(src),
+        *_plots(src),
+        *_metrics_table(src.metrics),
+    ]
     if src.scenario_text is not None:
         parts.append('<h2 id="scenario">Scenario</h2>')
         parts.append(f'<pre id="scenario-source">{esc(src.scenario_text)}</pre>')

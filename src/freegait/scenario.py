@@ -287,12 +287,7 @@ def load_scenario(path_or_text: str | Path) -> Scenario:
     Raises:
         ScenarioError / ConfigError: naming the offending field and the allowed values.
     """
-    if isinstance(path_or_text, Path) or ("\n" not in path_or_text and "=" not in path_or_text):
-        path: Path | None = Path(path_or_text)
-        text, data = v.read_toml(Path(path_or_text), "scenario", error=_E)
-    else:
-        path, text = None, path_or_text
-        data = v.parse_toml(text, "scenario", error=_E)
+    text, data, path = v.load_toml_source(path_or_text, "scenario", error=_E)
     return scenario_from_dict(data, source=text, source_path=path)
 
 

@@ -333,3 +333,18 @@ def parse_toml(
     except tomllib.TOMLDecodeError as exc:
         place = f" in {where}" if where else ""
         raise error(what, f"invalid TOML{place}: {exc}") from None
+
+
+def load_toml_source(
+    path_or_text: str | Path, what: str, *, error: type[ConfigError] = ConfigError
+) -> tuple[str, dict[str, Any], Path | None]:
+    """Text, parsed content and file of a file path or of TOML text.
+
+    A :class:`~pathlib.Path`, or a string without a newline or ``=``, is a file; any other
+    string is TOML text (file ``None``).
+    """
+    if isinstance(path_or_text, Path) or ("\n" not in path_or_text and "=" not in path_or_text):
+        path = Path(path_or_text)
+        source, data = read_toml(path, what, error=error)
+        return source, data, path
+    return path_or_text, parse_toml(path_or_text, what, error=error), None

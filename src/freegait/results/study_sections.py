@@ -26,57 +26,40 @@ def gait_section(summary: Mapping[str, Any], cfg: ResultsConfig) -> list[str]:
         "",
     ]
     for command in ("straight", "turn"):
-        lines += [f"### Success rate, {command}", ""]
-        rows = []
-        for d in DENSITIES:
-            rows.append(
-                [f"{d:g}"]
-                + [
-                    _rate(
-                        _cell(
-                            summary,
-                            **{
-                                "controller.gait": g,
-                                "terrain.density": _num(d),
-                                "commands": command,
-                            },
-                        )
-                    )
-                    for g in GAITS
-                ]
-            )
-        lines += [*_table(["density", *GAITS], rows), ""]
-        lines += [*_claim(summary, command), ""]
-        lines += [f"### Median speed [m/s] and stability margins [mm], {command}", ""]
-        rows = []
-        for d in DENSITIES:
-            for g in GAITS:
-                c = _cell(
-                    summary,
-                    **{"controller.gait": g, "terrain.density": _num(d), "commands": command},
-                )
-                rows.append(
-                    [
-                        f"{d:g}",
-                        g,
-                        _median(c, "mean_speed_mps"),
-                        _median(c, "min_stability_margin_m", 1000, 1),
-                        _median(c, "longitudinal_margin_min_m", 1000, 1),
-                        _median(c, "energy_margin_min_m", 1000, 1),
-                        _median(c, "duty_factor", 1, 2),
-                    ]
-                )
-        header = [
-            "density",
-            "gait",
-            "speed",
-            "static margin min",
-            "longitudinal min",
-            "energy min",
-            "duty factor",
-        ]
-        lines += [*_table(header, rows), ""]
+        lines += _gait_tables(summary, command)
     return lines
+
+
+def _gait_cell(summary: Mapping[str, Any], gait: str, density: float,
+               command: str) -> Mapping[str, Any]:
+    return _cell(summary, **{"controller.gait": gait, "terrain.density": _num(density),
+                             "commands": command})
+
+
+def _gait_tables(summary: Mapping[str, Any], command: str) -> list[str]:
+    """Success rates, the claim checked, and medians of one command of the gait study."""
+    lines = [f"### Success rate, {command}", ""]
+    rows = [[f"{d:g}", *(_rate(_gait_cell(summary, g, d, command)) for g in GAITS)]
+            for d in DENSITIES]
+    lines += [*_table(["density", *GAITS], rows), ""]
+    lines += [*_claim(summary, command), ""]
+    lines += [f"### Median speed [m/s] and stability margins [mm], {command}", ""]
+    rows = []
+    for d in DENSITIES:
+        for g in GAITS:
+            c = _gait_cell(summary, g, d, command)
+            rows.append([
+                f"{d:g}",
+                g,
+                _median(c, "mean_speed_mps"),
+                _median(c, "min_stability_margin_m", 1000, 1),
+                _median(c, "longitudinal_margin_min_m", 1000, 1),
+                _median(c, "energy_margin_min_m", 1000, 1),
+                _median(c, "duty_factor", 1, 2),
+            ])
+    header = ["density", "gait", "speed", "static margin min", "longitudinal min",
+              "energy min", "duty factor"]
+    return [*_table(header, rows), ""]
 
 
 def _claim(summary: Mapping[str, Any], command: str) -> list[str]:

@@ -220,10 +220,5 @@ def sweep_from_dict(
 def load_sweep(path_or_text: str | Path) -> SweepSpec:
     """Load a sweep from a file path or from TOML text (same rule as ``load_scenario``:
     a :class:`~pathlib.Path`, or a string without a newline or ``=``, is a file)."""
-    if isinstance(path_or_text, Path) or ("\n" not in path_or_text and "=" not in path_or_text):
-        path: Path | None = Path(path_or_text)
-        text, data = v.read_toml(Path(path_or_text), "sweep", error=_E)
-    else:
-        path, text = None, path_or_text
-        data = v.parse_toml(text, "sweep", error=_E)
+    text, data, path = v.load_toml_source(path_or_text, "sweep", error=_E)
     return sweep_from_dict(data, source=text, source_path=path)

@@ -88,6 +88,24 @@ def _number(value: Any) -> float | None:
     return None if math.isnan(value) else float(value)
 
 
+def _cell_medians(
+    spec: SweepSpec, metrics: Sequence[Mapping[str, Any] | None], metric_keys: Sequence[str],
+    cell_index: int,
+) -> dict[str, Any]:
+    """Median and bootstrap interval of each metric over one cell's episodes."""
+    out: dict[str, Any] = {}
+    for m_index, name in enumerate(metric_keys):
+        raw = [_number(m.get(name)) for m in metrics if m]
+        vals = [v for v in raw if v is not None]
+        if not vals:
+            out[name] = {"n": 0, "median": None, "ci95": None}
+            continue
+        rng = np.random.default_rng([spec.bootstrap_seed, cell_index, m_index])
+        med, blo, bhi = bootstrap_median(vals, rng, spec.bootstrap_resamples)
+        out[name] = {"n": len(vals), "median": med, "ci95": [blo, bhi]}
+    return out
+
+
 def summarize(
     spec: SweepSpec, episodes: Sequence[Episode], records: Mapping[str, Mapping[str, Any]]
 ) -> dict[str, Any]:
@@ -120,15 +138,7 @@ def summarize(
             "success_ci95": [lo, hi],
             "metrics": {},
         }
-        for m_index, name in enumerate(metric_keys):
-            raw = [_number(m.get(name)) for m in metrics if m]
-            vals = [v for v in raw if v is not None]
-            if not vals:
-                cell["metrics"][name] = {"n": 0, "median": None, "ci95": None}
-                continue
-            rng = np.random.default_rng([spec.bootstrap_seed, cell_index, m_index])
-            med, blo, bhi = bootstrap_median(vals, rng, spec.bootstrap_resamples)
-            cell["metrics"][name] = {"n": len(vals), "median": med, "ci95": [blo, bhi]}
+        cell["metrics"] = _cell_medians(spec, metrics, metric_keys, cell_index)
         cells.append(cell)
     total_ok = sum(c["successes"] for c in cells)
     return {
