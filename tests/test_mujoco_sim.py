@@ -268,3 +268,86 @@ def test_tripod_stance_and_swing_contact():
         sim.apply(_hold(robot, feet))
         sim.step()
     assert np.all(sim.observe().contact)
+
+
+def test_gyro_yaw_rate_matches_the_body_yaw_change():
+    robot = builtin_robot("hexapod")
+    sim = MujocoSimulator(robot, make_terrain("flat"), region=SMALL)
+    sim.reset(robot.references_in_body)
+    yaws, rates = [], []
+    for k in range(150):
+        # Feet targets rotated about the body's vertical: the body yaws back and forth.
+        a = 0.15 * math.sin(2 * math.pi * k * sim.dt)
+        c, s = math.cos(a), math.sin(a)
+        feet = robot.references_in_body @ np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+        sim.apply(_hold(robot, feet))
+        sim.step()
+        yaws.append(matrix_to_rpy(sim.truth().body_to_world[:3, :3])[2])
+        rates.append(sim.observe().yaw_rate)
+    # Central differences of the true yaw against the gyro's reading at the middle tick.
+    fd = (np.array(yaws[2:]) - np.array(yaws[:-2])) / (2 * sim.dt)
+    mid = np.array(rates[1:-1])
+    assert np.max(np.abs(mid)) > 0.3
+    assert np.max(np.abs(fd - mid)) < 0.05 * np.max(np.abs(mid))
+
+
+@pytest.mark.parametrize("kind", ["rough", "forbidden_cells", "slope", "steps", "flat"])
+def test_ground_ceiling_bounds_the_terrain_nearby(kind):
+    robot = builtin_robot("hexapod")
+    terrain = {
+        "rough": make_terrain("rough", seed=3, amplitude=0.03),
+        "forbidden_cells": make_terrain("forbidden_cells", seed=3,
+                                        base={"kind": "rough", "amplitude": 0.03}),
+        "slope": make_terrain("slope", angle=0.9, start_distance=0.2),
+        "steps": make_terrain("steps", height=0.04, depth=0.05),
+        "flat": make_terrain("flat", height=0.1),
+    }[kind]
+    sim = MujocoSimulator(robot, terrain, region=SMALL)
+    ceiling, reach = sim._ceiling, 0.5 * math.hypot(robot.body_length, robot.body_width)
+    xs = np.linspace(SMALL[0], SMALL[1], 601)
+    heights = terrain.height(xs[None, :], xs[:, None])
+    rng = np.random.default_rng(0)
+    for x, y in rng.uniform(-0.9, 0.9, (300, 2)):
+        near = np.hypot(xs[None, :] - x, xs[:, None] - y) <= reach
+        top = float(np.max(heights[near]))
+        assert top <= ceiling.at(x, y), (x, y)
+        assert ceiling.at(x, y) - top < 0.25 + 0.1 * (kind == "slope")  # a useful bound
+    assert ceiling.at(5.0, 0.0) == math.inf
+
+
+def test_foot_loads_carry_the_weight_when_standing():
+    robot = builtin_robot("hexapod")
+    sim = MujocoSimulator(robot, make_terrain("flat"), region=SMALL)
+    sim.reset(robot.references_in_body)
+    for _ in range(50):
+        sim.apply(_hold(robot))
+        sim.step()
+    weight = float(np.sum(sim.model.body_mass)) * 9.81
+    loads = sim.foot_loads()
+    assert np.all(loads > sim.contact_threshold)
+    assert loads.sum() == pytest.approx(weight, rel=0.02)
+    assert np.all(sim.truth().contact)
+
+
+def test_a_lifted_foot_supports_for_the_hold_time_only():
+    from freegait.sim.mujoco_sim import SUPPORT_HOLD
+
+    robot = builtin_robot("hexapod")
+    sim = MujocoSimulator(robot, make_terrain("flat"), region=SMALL)
+    sim.reset(robot.references_in_body)
+    feet = robot.references_in_body.copy()
+    feet[0, 2] += 0.04  # lift L1 (the others hold the body)
+    lifted_at = None
+    for _ in range(30):
+        sim.apply(_hold(robot, feet))
+        sim.step()
+        loaded = sim.foot_loads()[0] > sim.contact_threshold
+        if lifted_at is None and not loaded:
+            lifted_at = sim.data.time
+        if lifted_at is not None:
+            since = sim.data.time - lifted_at
+            # Unloaded since `since`: it supports while its last load is within the hold.
+            assert sim.truth().contact[0] == (since + sim.dt <= SUPPORT_HOLD + 1e-9)
+    assert lifted_at is not None
+    assert not sim.truth().contact[0] and np.all(sim.truth().contact[1:])
+
