@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import argparse
 import importlib.util
 import io
 import json
 import math
+import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -223,16 +226,31 @@ def test_ctrl_c_during_run_exits_130_with_one_line(
     assert not out.exists() or not list(out.iterdir())
 
 
-def test_an_interrupted_result_is_written_with_its_flag(tmp_path: Path) -> None:
-    import types
+def test_ctrl_c_mid_run_keeps_what_was_simulated(
+    short_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import freegait.run
 
-    result = run_episode(load_scenario(SHORT), progress=False)
-    partial = types.SimpleNamespace(**vars(result), interrupted=True)
-    files = write_outputs(partial, tmp_path / "out")
-    metrics = json.loads(files["metrics.json"].read_text())
-    assert metrics["interrupted"] is True
-    assert "interrupted" not in json.loads(write_outputs(result, tmp_path / "o2")["metrics.json"]
-                                           .read_text())
+    real = freegait.run.run_episode
+
+    def ctrl_c_at_tick_50(scenario: object, **kw: object) -> object:
+        def on_tick(tick: int, truth: object) -> None:
+            if tick == 49:
+                raise KeyboardInterrupt
+
+        return real(scenario, on_tick=on_tick, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(freegait.run, "run_episode", ctrl_c_at_tick_50)
+    out = tmp_path / "out"
+    assert cli.main(["run", str(short_file), "--out", str(out)]) == 130
+    captured = capsys.readouterr()
+    assert "interrupted" in _one_error_line(captured.err)
+    assert "outputs in" in captured.out  # the summary of what ran
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["interrupted"] is True and metrics["ticks"] == 50
+    for name in OUTPUT_FILES:
+        assert (out / name).is_file(), name
 
 
 def test_outputs_rerun_from_any_directory_with_their_robot_file(
@@ -308,6 +326,15 @@ def test_progress_off_a_terminal_writes_no_carriage_returns(
     monkeypatch.setattr(run, "PROGRESS_AFTER_S", 1e9)
     run_episode(scenario, progress=None)
     assert capsys.readouterr().err == ""
+    monkeypatch.setattr(run, "PROGRESS_AFTER_S", 0.0)
+    monkeypatch.setattr(run, "progress_bar", lambda *a, **k: progress_bar(*a, **k,
+                                                                        stream=_Terminal()))
+    opened: list[object] = []
+    real_open = run._Progress._open
+    monkeypatch.setattr(run._Progress, "_open",
+                        lambda self, done: (opened.append(done), real_open(self, done)))
+    run_episode(scenario, progress=None)
+    assert opened == [run.PROGRESS_PROBE_TICKS]  # the bar opened once the episode proved long
 
 
 class _Terminal(io.StringIO):
@@ -408,3 +435,50 @@ def test_run_mujoco_with_video(tmp_path: Path) -> None:
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["ticks"] == 50
     assert not [p for p in out.iterdir() if p.name.startswith(".")]
+
+
+def _shape(line: str) -> str:
+    """A summary line with its numbers blanked."""
+    return re.sub(r"-?\d+(\.\d+)?", "#", line)
+
+
+def test_readme_summary_is_what_the_code_prints(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    root = Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text(encoding="utf-8")
+    command = re.search(r"\(`freegait run (\S+) --out (\S+)`;", readme)
+    assert command is not None
+    scenario, out_name = command.groups()
+    sample = readme.split("Each run prints a short summary", 1)[1].split("```text\n", 1)[1]
+    sample_lines = sample.split("```", 1)[0].rstrip("\n").splitlines()
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "examples").mkdir()
+    shutil.copy(root / scenario, tmp_path / scenario)
+    assert cli.main(["run", scenario, "--out", out_name]) == 0
+    printed = capsys.readouterr().out.rstrip("\n").splitlines()
+    assert [_shape(x) for x in printed] == [_shape(x) for x in sample_lines]
+    # Everything but the wall time is the same number, too.
+    wall = re.compile(r"simulated in [\d.]+ s")
+    assert [wall.sub("", x) for x in printed] == [wall.sub("", x) for x in sample_lines]
+
+
+def test_readme_synopsis_lists_every_option() -> None:
+    root = Path(__file__).resolve().parents[1]
+    readme = (root / "README.md").read_text(encoding="utf-8")
+    synopsis = readme.split("## Command line", 1)[1].split("```sh\n", 1)[1].split("```", 1)[0]
+    parser = cli.parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, command in sub.choices.items():
+        lines = [x for x in synopsis.splitlines() if x.startswith(f"freegait {name}")]
+        assert lines, f"freegait {name} missing from the README synopsis"
+        i = synopsis.splitlines().index(lines[0])
+        text = lines[0]
+        for follow in synopsis.splitlines()[i + 1:]:
+            if not follow.startswith(" "):
+                break
+            text += follow
+        for action in command._actions:
+            for option in action.option_strings:
+                if option.startswith("--") and option != "--help":
+                    assert option in text, f"{option} of freegait {name} not in the synopsis"

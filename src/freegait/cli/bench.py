@@ -14,8 +14,9 @@ def register(sub: Any) -> None:
 
 
 def handle(args: argparse.Namespace) -> int:
-    import freegait.sweep.benchmark  # noqa: F401  (registers the sweep benchmark)
     from freegait.bench import bench_command
+    from freegait.sweep.benchmark import register_sweep_benchmark
 
+    register_sweep_benchmark()
     code: int = bench_command(args.json, args.quick)
     return code

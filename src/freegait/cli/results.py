@@ -24,8 +24,10 @@ def register(sub: Any) -> None:
 
 
 def handle(args: argparse.Namespace) -> int:
-    import freegait.sweep.benchmark  # noqa: F401  (registers the sweep benchmark)
     from freegait.results import ResultsConfig, write_results
+    from freegait.sweep.benchmark import register_sweep_benchmark
+
+    register_sweep_benchmark()
 
     cfg = ResultsConfig(seeds=args.seeds, workers=args.workers, mujoco=not args.no_mujoco)
     path = write_results(args.out, args.work, cfg, progress=not args.quiet)

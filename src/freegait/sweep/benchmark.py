@@ -1,6 +1,8 @@
 """The sweep benchmark: episodes per second with one worker and with all of them.
 
-Registered into :data:`freegait.bench.BENCHMARKS` as ``"sweep"``.
+Added to :data:`freegait.bench.BENCHMARKS` as ``"sweep"`` by an explicit call of
+:func:`register_sweep_benchmark` (the ``freegait bench`` and ``freegait results`` commands
+make it).
 """
 
 from __future__ import annotations
@@ -9,7 +11,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from freegait.bench import BenchConfig, register
+from freegait.bench import BENCHMARKS, BenchConfig
 from freegait.sweep.engines import default_workers
 
 _SWEEP = """name = "bench"
@@ -36,7 +38,6 @@ def _rate(workers: int, episodes: int, duration: float) -> float:
     return outcome.total / outcome.elapsed_s
 
 
-@register("sweep")
 def bench_sweep(cfg: BenchConfig) -> dict[str, Any]:
     """Episodes per second of a small sweep (kinematic, forbidden cells), 1 and all workers."""
     episodes, duration = (8, 1.0) if cfg.quick else (40, 4.0)
@@ -51,3 +52,8 @@ def bench_sweep(cfg: BenchConfig) -> dict[str, Any]:
         "episodes_per_s_all_workers": many,
         "speedup": many / one,
     }
+
+
+def register_sweep_benchmark() -> None:
+    """Add :func:`bench_sweep` to the benchmarks, as ``"sweep"``, after the built-in ones."""
+    BENCHMARKS.setdefault("sweep", bench_sweep)
