@@ -37,6 +37,7 @@ from freegait.bench_episode import (
     representative_scenario_text,
     timed_episode,
 )
+from freegait.outputs import to_json, write_atomic
 
 
 @dataclass(frozen=True)
@@ -293,9 +294,7 @@ def bench_command(json_path: str | None, quick: bool, quiet: bool = False) -> in
     if json_path is not None:
         path = Path(json_path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.partial")
-        tmp.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
-        os.replace(tmp, path)
+        write_atomic(path, to_json(doc))
     return 0
 
 

@@ -17,10 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from freegait.interface import Observation
+from freegait.episode import PHASES as STEPPER_PHASES
 
-#: Phases of a control tick, timed separately.
-PHASES = ("observe", "control", "apply", "step", "truth", "log")
+#: Phases of a control tick, timed separately: the stepper's, then logging.
+PHASES = (*STEPPER_PHASES, "log")
 
 
 def random_commands(rng: np.random.Generator, duration: float,
@@ -109,66 +109,56 @@ class TickTimes:
         return sum(self.phases.values())  # type: ignore[return-value]
 
 
-def _record(recorder: Any, truth: Any, action: Any, index: int, stats: Any) -> None:
-    """Log one tick as :func:`freegait.run.run_episode` does."""
-    from freegait.geometry import matrix_to_rpy
+class _PhaseTimes:
+    """A :data:`freegait.episode.PhaseClock` filling one column of phase times per tick."""
 
-    recorder.record(
-        time=truth.time, body_xyz=truth.body_to_world[:3, 3].copy(),
-        body_rpy=matrix_to_rpy(truth.body_to_world[:3, :3]), com_xyz=truth.com_in_world,
-        feet_in_world=truth.feet_in_world, contact=truth.contact, stance=action.stance,
-        margin=truth.stability_margin, fallen=truth.fallen, violation=truth.workspace_violation,
-        command_index=index, steps=stats.steps, retries=stats.retries, escapes=stats.escapes,
-        escaping=stats.escaping,
-    )
+    def __init__(self, ticks: int) -> None:
+        self.times = np.zeros((len(PHASES), ticks), dtype=np.int64)
+        self.row = {p: i for i, p in enumerate(PHASES)}
+        self.tick = 0
+        self.last = time.perf_counter_ns()
+
+    def __call__(self, phase: str) -> None:
+        now = time.perf_counter_ns()
+        self.times[self.row[phase], self.tick] = now - self.last
+        self.last = now
 
 
 def timed_episode(sim_kind: str, duration: float, seed: int = 0) -> TickTimes:
-    """Run the representative episode with logging, timing each phase of every tick."""
-    from freegait.controller import FreeGaitController
+    """Run the representative episode with logging, timing each phase of every tick.
+
+    The loop is :class:`freegait.episode.EpisodeStepper`'s (the one every episode runs),
+    logged as :func:`freegait.run.run_episode` logs it.
+    """
+    from freegait.episode import EpisodeStepper
     from freegait.log import LogRecorder
-    from freegait.run import make_simulator
+    from freegait.run import _record
     from freegait.scenario import load_scenario
 
     scenario = load_scenario(representative_scenario_text(sim_kind, duration, seed))
-    robot = scenario.build_robot()
-    sim = make_simulator(scenario, robot, scenario.build_terrain())
-    controller = FreeGaitController(robot, scenario.controller)
-    sim.reset(scenario.initial_feet(robot))
-    controller.reset(sim.observe())
-    schedule = scenario.schedule
+    episode = EpisodeStepper(scenario)
     n = scenario.n_ticks
-    times = np.zeros((len(PHASES), n), dtype=np.int64)
-    ctrl = getattr(getattr(sim, "data", None), "ctrl", None)
+    ctrl = getattr(getattr(episode.sim, "data", None), "ctrl", None)
     controls = None if ctrl is None else np.zeros((n, len(ctrl)))
     recorder = LogRecorder()
-    clock = time.perf_counter_ns
+    clock = _PhaseTimes(n)
     falls = 0
     was_fallen = False
-    cpu0, start = time.process_time(), clock()
+    cpu0, start = time.process_time(), time.perf_counter_ns()
+    clock.last = start
     for k in range(n):
-        t0 = clock()
-        sensors = sim.observe()
-        t1 = clock()
-        index = schedule.index_at(sensors.time)
-        action = controller.step(Observation(sensors, schedule.commands[index]))
-        t2 = clock()
-        sim.apply(action)
-        t3 = clock()
-        sim.step()
-        t4 = clock()
-        truth = sim.truth()
-        t5 = clock()
-        _record(recorder, truth, action, index, controller.stats)
-        t6 = clock()
-        times[:, k] = (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5)
+        clock.tick = k
+        tick = episode.step(clock=clock)
+        _record(recorder, tick, episode.controller.stats)
+        clock("log")
         if controls is not None:
             controls[k] = ctrl
-        falls += int(truth.fallen and not was_fallen)
-        was_fallen = bool(truth.fallen)
-    wall, cpu = (clock() - start) * 1e-9, time.process_time() - cpu0
-    phases = {p: times[i] * 1e-9 for i, p in enumerate(PHASES)}
-    qpos = getattr(getattr(sim, "data", None), "qpos", None)
+        falls += int(tick.truth.fallen and not was_fallen)
+        was_fallen = bool(tick.truth.fallen)
+    wall = (time.perf_counter_ns() - start) * 1e-9
+    cpu = time.process_time() - cpu0
+    phases = {p: clock.times[i] * 1e-9 for i, p in enumerate(PHASES)}
+    qpos = getattr(getattr(episode.sim, "data", None), "qpos", None)
     return TickTimes(phases, wall, cpu, n * scenario.control_dt, n, falls, controls,
                      None if qpos is None else qpos.copy())
 
@@ -183,13 +173,11 @@ def bare_physics(duration: float, seed: int,
     """
     import mujoco
 
-    from freegait.run import make_simulator
+    from freegait.episode import EpisodeStepper
     from freegait.scenario import load_scenario
 
     scenario = load_scenario(representative_scenario_text("mujoco", duration, seed))
-    robot = scenario.build_robot()
-    sim = make_simulator(scenario, robot, scenario.build_terrain())
-    sim.reset(scenario.initial_feet(robot))
+    sim: Any = EpisodeStepper(scenario).sim  # reset to the timed run's initial state
     model, data, sub = sim.model, sim.data, sim.n_substeps
     step = mujoco.mj_step
     cpu0, wall0 = time.process_time(), time.perf_counter()
