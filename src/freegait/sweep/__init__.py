@@ -23,7 +23,6 @@ from typing import Any
 from freegait.errors import FreegaitError
 from freegait.metrics import METRIC_KEYS
 from freegait.outputs import decode_number, to_json
-from freegait.progress import progress_bar
 from freegait.sweep.engines import ENGINES, default_workers, make_engine
 from freegait.sweep.grid import Episode, build_scenario, check_axes, expand, iter_episodes
 from freegait.sweep.spec import SweepError, SweepSpec, format_value, load_sweep, sweep_from_dict
@@ -33,6 +32,7 @@ from freegait.sweep.store import (
     SweepStore,
 )
 from freegait.sweep.summary import summarize, summary_markdown
+from freegait.terminal_progress import progress_bar
 
 __all__ = [
     "ENGINES",
