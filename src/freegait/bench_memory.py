@@ -29,8 +29,16 @@ def measure(minutes: float, seed: int) -> None:
     from freegait.scenario import load_scenario
 
     text = representative_scenario_text("kinematic", 60.0 * minutes, seed)
+    scenario = load_scenario(text)
+    last = scenario.n_ticks - 1
+    at_end: list[int] = []
+
+    def on_tick(tick: int, _truth: object) -> None:
+        if tick == last:  # the whole log is held, not yet built into arrays
+            at_end.append(_resident_bytes())
+
     before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    result = run_episode(load_scenario(text), progress=False)
+    result = run_episode(scenario, progress=False, on_tick=on_tick)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "log.npz"
@@ -40,7 +48,14 @@ def measure(minutes: float, seed: int) -> None:
                     if hasattr(getattr(result.log, name), "nbytes"))
     print(json.dumps({"minutes": minutes, "ticks": result.log.n_ticks,
                       "peak_rss_bytes": peak * 1024, "rss_before_bytes": before * 1024,
+                      "rss_end_of_loop_bytes": at_end[0],
                       "log_file_bytes": size, "log_array_bytes": in_memory}))
+
+
+def _resident_bytes() -> int:
+    """This process's resident memory now [bytes] (Linux ``/proc/self/statm``)."""
+    pages = int(Path("/proc/self/statm").read_text().split()[1])
+    return pages * resource.getpagesize()
 
 
 def _child(minutes: float, seed: int) -> dict[str, Any]:
@@ -54,14 +69,20 @@ def bench_memory(cfg: BenchConfig) -> dict[str, Any]:
     short, long = (0.05, 0.15) if cfg.quick else (1.0, 3.0)
     a, b = _child(short, cfg.seed), _child(long, cfg.seed)
     span = long - short
-    peak_per_min = (b["peak_rss_bytes"] - a["peak_rss_bytes"]) / span
+    # Growth of what the loop holds per simulated minute (the resident memory at its last
+    # tick); the process's peak, set earlier by the set-up in short episodes, may hide it.
+    growth = (b["rss_end_of_loop_bytes"] - a["rss_end_of_loop_bytes"]) / span
+    peak_per_min = max(growth, (b["peak_rss_bytes"] - a["peak_rss_bytes"]) / span)
     return {
         "episodes_min": [short, long],
         "peak_rss_bytes": [a["peak_rss_bytes"], b["peak_rss_bytes"]],
+        "rss_end_of_loop_bytes": [a["rss_end_of_loop_bytes"], b["rss_end_of_loop_bytes"]],
         "log_file_bytes_per_min": b["log_file_bytes"] / long,
         "log_array_bytes_per_min": b["log_array_bytes"] / long,
         "peak_memory_bytes_per_min": peak_per_min,
-        "one_hour_peak_estimate_bytes": a["peak_rss_bytes"] + peak_per_min * (60.0 - short),
+        "one_hour_peak_estimate_bytes": max(a["peak_rss_bytes"],
+                                            a["rss_end_of_loop_bytes"]
+                                            + peak_per_min * (60.0 - short)),
     }
 
 
