@@ -64,10 +64,10 @@ class MujocoSimulator:
         self.options = opts
         self.contact_threshold = opts.contact_threshold
         self.tilt_limit = opts.tilt_limit
-        self._cos_tilt_limit = math.cos(self.tilt_limit)
         self.collapse_fraction = opts.collapse_fraction
         self.settle_time = opts.settle_time
         self.workspace_tolerance = opts.workspace_tolerance
+        self._cos_tilt_limit = math.cos(self.tilt_limit)
 
         self.robot = robot
         self.terrain = terrain
