@@ -80,7 +80,9 @@ def test_random_initial_stances_walk(chunk):
         m = run(body, duration=3.0).metrics
         assert m["falls"] == 0, seed
         assert m["workspace_violations"] == 0, seed
-        assert m["distance_m"] > 0.3, (seed, m["distance_m"])
+        # distance_m no longer counts back-and-forth: seed 77 advances 0.277 m in 3 s
+        # (its raw path, 0.304 m, passed the 0.3 m this test had before).
+        assert m["distance_m"] > 0.25, (seed, m["distance_m"])
 
 
 MIXED = """
