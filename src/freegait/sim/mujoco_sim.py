@@ -1,7 +1,10 @@
 """The MuJoCo simulator: the robot model on a terrain heightfield, position-servoed joints.
 
 The controller sees only the sensors (joint encoders through forward kinematics, foot touch
-sensors, IMU attitude); the ground truth (:meth:`MujocoSimulator.truth`) is for metrics.
+sensors, IMU attitude and gyro); the ground truth (:meth:`MujocoSimulator.truth`) is for
+metrics. Its support polygon is made of the feet that bear load through any contact (a foot
+pressed against a hole's wall included, which the sole's touch sensor does not feel), held
+for :data:`SUPPORT_HOLD` after the load goes so a touch-down bounce is not a loss of support.
 The model itself is described in :mod:`freegait.sim.mujoco_model`.
 
 Determinism: MuJoCo is deterministic for a given model, initial state and control sequence
@@ -22,6 +25,7 @@ from freegait.errors import ConfigError, SimulationError
 from freegait.geometry import matrix_to_rpy
 from freegait.interface import Action, GroundTruth, Sensors
 from freegait.robot.model import RobotModel
+from freegait.sim.ground_ceiling import GroundCeiling
 from freegait.sim.mujoco_model import TERRAIN_GEOM, TORSO, PhysicsParams, build_model
 from freegait.sim.mujoco_options import MujocoOptions
 from freegait.stability import static_margin
@@ -63,6 +67,7 @@ class MujocoSimulator:
         self.collapse_fraction = opts.collapse_fraction
         self.settle_time = opts.settle_time
         self.workspace_tolerance = opts.workspace_tolerance
+        self._cos_tilt_limit = math.cos(self.tilt_limit)
 
         self.robot = robot
         self.terrain = terrain
@@ -92,7 +97,14 @@ class MujocoSimulator:
         )
         self._touch_adr = np.array([m.sensor_adr[m.sensor(f"{n}_touch").id] for n in names])
         self._quat_adr = int(m.sensor_adr[m.sensor("imu_quat").id])
+        self._gyro_adr = int(m.sensor_adr[m.sensor("imu_gyro").id])
+        self._ceiling = GroundCeiling(m, self._terrain_geom, _box_reach(robot))
         self._foot_sites = np.array([m.site(f"{n}_foot").id for n in names])
+        # Leg index of each geom that is a foot sphere, -1 for every other geom.
+        self._leg_of_geom = np.full(m.ngeom, -1, dtype=np.intp)
+        self._leg_of_geom[[m.geom(f"{n}_foot").id for n in names]] = np.arange(len(names))
+        self._force = np.zeros(6)
+        self._loaded_at = np.full(len(names), -math.inf)
         root = m.joint("root")
         self._root_qpos = int(m.jnt_qposadr[root.id])
         self._action: Action | None = None
@@ -127,11 +139,14 @@ class MujocoSimulator:
             mujoco.mj_step(m, d)
         d.time = 0.0
         mujoco.mj_forward(m, d)
+        self._loaded_at = np.full(self.robot.n_legs, -math.inf)
+        self._note_loads()
         self._action = None
         self._reset_done = True
 
     def observe(self) -> Sensors:
-        """Sensor readings: encoders -> FK, touch sensors -> contact, IMU -> roll, pitch."""
+        """Sensor readings: encoders -> FK, touch sensors -> contact, IMU -> roll, pitch and
+        the gyro's rate about the world vertical (body rates rotated by the IMU attitude)."""
         self._require_reset()
         d = self.data
         q = d.sensordata[self._jpos_adr].reshape(-1, 3)
@@ -140,12 +155,14 @@ class MujocoSimulator:
         mat = np.empty(9)
         mujoco.mju_quat2Mat(mat, quat / np.linalg.norm(quat))
         roll, pitch, _ = matrix_to_rpy(mat.reshape(3, 3))
+        wx, wy, wz = d.sensordata[self._gyro_adr:self._gyro_adr + 3].tolist()
         return Sensors(
             time=float(d.time),
             feet_in_body=self.robot.fk(q),
             contact=touch > self.contact_threshold,
             roll=roll,
             pitch=pitch,
+            yaw_rate=float(mat[6] * wx + mat[7] * wy + mat[8] * wz),
         )
 
     def apply(self, action: Action) -> None:
@@ -167,6 +184,7 @@ class MujocoSimulator:
             mujoco.mj_step(m, d)
         if not np.all(np.isfinite(d.qpos)):
             raise SimulationError(f"MuJoCo state diverged at t = {d.time:.3f} s")
+        self._note_loads()
 
     def truth(self) -> GroundTruth:
         """Ground truth of the current state."""
@@ -174,7 +192,7 @@ class MujocoSimulator:
         d = self.data
         pose = self.body_to_world()
         feet = d.site_xpos[self._foot_sites].copy()
-        contact = d.sensordata[self._touch_adr] > self.contact_threshold
+        contact = self.supporting()
         com = d.subtree_com[self._torso].copy()
         margin = static_margin(com, feet[contact]) if np.any(contact) else -math.inf
         feet_in_body = (feet - pose[:3, 3]) @ pose[:3, :3]
@@ -197,6 +215,33 @@ class MujocoSimulator:
             workspace_violation=violation,
         )
 
+    # ---- support in the ground truth ------------------------------------------------------
+    def foot_loads(self) -> Array:
+        """Normal force [N] each foot sphere bears on the terrain now, through any of its
+        contacts: the sole, or its side pressed against a hole's wall or rim."""
+        m, d = self.model, self.data
+        loads = np.zeros(self.robot.n_legs)
+        if d.ncon == 0:
+            return loads
+        geom = d.contact.geom[: d.ncon]
+        legs = self._leg_of_geom[geom]
+        on_terrain = (geom == self._terrain_geom)[:, ::-1]  # the other geom is the terrain
+        leg = np.where(on_terrain & (legs >= 0), legs, -1).max(axis=1)
+        for i in np.flatnonzero(leg >= 0).tolist():
+            mujoco.mj_contactForce(m, d, i, self._force)
+            loads[leg[i]] += self._force[0]
+        return loads
+
+    def supporting(self) -> NDArray[np.bool_]:
+        """Feet that support the robot in the ground truth: those that carried more than
+        ``contact_threshold`` of load at this control tick or at one within the last
+        :data:`SUPPORT_HOLD` seconds, so a touch-down bounce is no loss of support."""
+        return float(self.data.time) - self._loaded_at <= SUPPORT_HOLD + 1e-9
+
+    def _note_loads(self) -> None:
+        loaded = self.foot_loads() > self.contact_threshold
+        self._loaded_at[loaded] = float(self.data.time)
+
     # ---- extras ---------------------------------------------------------------------------
     def body_to_world(self) -> Array:
         """4x4 pose of the body frame in the world."""
@@ -212,7 +257,7 @@ class MujocoSimulator:
     def body_touches_ground(self) -> bool:
         """Whether the body box is in contact with the terrain."""
         d = self.data
-        if d.ncon == 0:
+        if d.ncon == 0 or self._box_clear():
             return False
         pairs = d.contact.geom[: d.ncon]
         return bool(np.any(
@@ -220,15 +265,35 @@ class MujocoSimulator:
             | ((pairs[:, 1] == self._torso_geom) & (pairs[:, 0] == self._terrain_geom))
         ))
 
+    def _box_clear(self) -> bool:
+        """Whether the body box's lowest corner is above the highest ground around it."""
+        x, y, z = self.data.xpos[self._torso].tolist()
+        r = self.data.xmat[self._torso].tolist()
+        hx, hy, hz = self.model.geom_size[self._torso_geom].tolist()
+        drop = abs(r[6]) * hx + abs(r[7]) * hy + abs(r[8]) * hz
+        return z - drop > self._ceiling.at(x, y)
+
     def fallen(self) -> bool:
         """Body on the ground, tilted beyond ``tilt_limit``, collapsed, or off the region."""
-        x, y, z = self.data.xpos[self._torso]
+        x, y, z = self.data.xpos[self._torso].tolist()
         x0, x1, y0, y1 = self.region
         if not (x0 <= x <= x1 and y0 <= y <= y1):
             return True
+        # tilt > tilt_limit, as the body z axis's vertical component (no arccos per tick)
+        tilted = float(self.data.xmat[self._torso][8]) < self._cos_tilt_limit
+        return self._collapsed(x, y, z) or tilted or self.body_touches_ground()
+
+    def _collapsed(self, x: float, y: float, z: float) -> bool:
+        """Body centre lower than ``collapse_fraction`` of the standing height over the ground.
+
+        The terrain is asked only when the body is that low over the highest ground there is
+        (the heightfield's ceiling), which it is almost never while walking.
+        """
+        low = self.collapse_fraction * self.robot.standing_height
+        if z - self._ceiling.at(x, y) >= low:
+            return False
         ground = float(np.asarray(self.terrain.height(x, y)))  # type: ignore[attr-defined]
-        collapsed = z - ground < self.collapse_fraction * self.robot.standing_height
-        return collapsed or self.tilt() > self.tilt_limit or self.body_touches_ground()
+        return z - ground < low
 
     def joint_positions(self) -> Array:
         """True joint angles (n, 3) [rad]."""
@@ -244,4 +309,13 @@ class MujocoSimulator:
             raise SimulationError("call reset(feet_in_body) before using the simulator")
 
 
-__all__ = ["MujocoSimulator"]
+#: Time [s] a foot still counts as supporting after it last carried load (sampled at the
+#: control ticks): longer than a touch-down bounce, shorter than any step's lift-off.
+SUPPORT_HOLD = 0.02
+
+def _box_reach(robot: RobotModel) -> float:
+    """Horizontal reach [m] of the body box from its centre (half its diagonal)."""
+    return 0.5 * math.hypot(robot.body_length, robot.body_width)
+
+
+__all__ = ["SUPPORT_HOLD", "MujocoSimulator"]
