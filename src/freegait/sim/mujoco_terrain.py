@@ -1,0 +1,295 @@
+"""The terrain of the MuJoCo model: a collision heightfield and two drawn copies.
+
+Terrain
+    A MuJoCo ``hfield`` sampled from ``terrain.heightfield`` over ``region`` at
+    ``hfield_resolution`` (default 1 cm). The sample grid is offset by half a resolution
+    (samples at ``(k + 1/2) * resolution``) so that the 1-resolution-wide ramps a heightfield
+    puts at every height discontinuity are centred on the boundaries of cells laid out on
+    a lattice through the origin (forbidden cells have a corner at the origin): the solid
+    region seen by MuJoCo differs from ``terrain.solid`` by at most ``resolution / 2``.
+    Holes are pits ``terrain.hole_depth`` (0.3 m) deep; with 1 cm sampling a 4 cm forbidden
+    cell is a pit 3 cm wide at the floor, 4 cm wide at mid-depth and 5 cm at the rim, into
+    which a 1 cm foot sphere drops. Solid cells are *not* boxes: a box per solid cell would
+    be ~ 10^4 geoms over a 6 m square, while the heightfield gives a near-vertical wall
+    (0.3 m over 1 cm) at a fraction of the collision cost. Step risers become 1 cm ramps.
+
+Drawn terrain
+    The colliding heightfield is in geom group 3, which MuJoCo's default visual options
+    hide; two non-colliding copies are drawn instead (:class:`VisualTerrain`): a 1.6 m
+    patch at the collision resolution that the video recorder keeps under the robot, and a
+    5 cm far field with the patch carved out. Drawing the 1 cm field of a 7 m x 7 m region
+    costs ~0.5 s a frame with Mesa's software OpenGL; the two copies ~0.09 s at 640 x 360.
+
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from freegait.errors import ConfigError
+
+#: Name of the terrain heightfield geom (collides; in COLLISION_GROUP, not drawn).
+TERRAIN_GEOM = "terrain"
+#: Geom group of the collision terrain: hidden by MuJoCo's default visual options.
+COLLISION_GROUP = 3
+#: Names of the drawn, non-colliding copies of the terrain (see VisualTerrain).
+VISUAL_NEAR = "terrain_near"
+VISUAL_FAR = "terrain_far"
+#: Side [m] of the fine patch drawn around the robot, and the far field's spacing [m].
+VISUAL_NEAR_SIZE = 1.6
+VISUAL_FAR_RESOLUTION = 0.05
+#: Side [m] of a checker square of the drawn ground.
+CHECKER = 0.1
+#: The far field is drawn this much [m] lower where the patch covers it.
+VISUAL_FAR_DROP = 0.02
+
+# Collision bits: terrain geoms (type 1) touch only robot geoms (affinity 2).
+TERRAIN_CONTYPE, TERRAIN_CONAFFINITY = 1, 2
+
+
+def check_region(region: Sequence[float], resolution: float) -> tuple[float, float, float, float]:
+    if len(region) != 4:
+        raise ConfigError(
+            "sim.region", f"must be (x_min, x_max, y_min, y_max) in m, got {region!r}"
+        )
+    x0, x1, y0, y1 = (float(v) for v in region)
+    if not all(math.isfinite(v) for v in (x0, x1, y0, y1)) or x1 <= x0 or y1 <= y0:
+        raise ConfigError(
+            "sim.region", f"need finite x_min < x_max and y_min < y_max, got {region!r}"
+        )
+    if not math.isfinite(resolution) or resolution <= 0:
+        raise ConfigError("sim.hfield_resolution", f"must be > 0 m, got {resolution!r}")
+    if min(x1 - x0, y1 - y0) < 2 * resolution:
+        raise ConfigError("sim.region", "must span at least two heightfield samples per axis")
+    n = ((x1 - x0) / resolution + 1) * ((y1 - y0) / resolution + 1)
+    if n > 2.5e7:
+        raise ConfigError(
+            "sim.hfield_resolution",
+            f"{resolution:g} m over the region gives {n:.3g} samples (limit 2.5e7); "
+            "coarsen the resolution or shrink the region",
+        )
+    return x0, x1, y0, y1
+
+
+
+def add_terrain(
+    spec: mujoco.MjSpec,
+    terrain: object,
+    region: tuple[float, float, float, float],
+    resolution: float,
+    friction: float,
+    solref: tuple[float, float],
+    solimp: tuple[float, float, float],
+) -> None:
+    x0, x1, y0, y1 = region
+    # Samples at (k + 1/2) * resolution: ramps centred on lattice boundaries (module doc).
+    half = 0.5 * resolution
+    sx0 = (math.floor((x0 - half) / resolution) + 0.5) * resolution
+    sy0 = (math.floor((y0 - half) / resolution) + 0.5) * resolution
+    sx1 = (math.ceil((x1 - half) / resolution) + 0.5) * resolution
+    sy1 = (math.ceil((y1 - half) / resolution) + 0.5) * resolution
+    hf = terrain.heightfield(sx0, sx1, sy0, sy1, resolution)  # type: ignore[attr-defined]
+    h = np.asarray(hf.heights, dtype=float)
+    if not np.all(np.isfinite(h)):
+        raise ConfigError("terrain", "heightfield has non-finite heights")
+    lo, hi = float(h.min()), float(h.max())
+    span = hi - lo
+    if span < 1e-9:
+        # MuJoCo normalises the data to [0, 1]; a flat field becomes zeros at elevation lo.
+        data = np.zeros_like(h)
+        span = 1e-6
+    else:
+        data = (h - lo) / span
+    asset = spec.add_hfield()
+    asset.name = TERRAIN_GEOM
+    asset.nrow, asset.ncol = hf.ny, hf.nx
+    rx = 0.5 * (hf.x_max - hf.x_min)
+    ry = 0.5 * (hf.y_max - hf.y_min)
+    # size = (radius x, radius y, elevation z, base depth below the lowest sample).
+    asset.size = [rx, ry, span, 0.1]
+    asset.userdata = data.ravel().astype(np.float32).tolist()
+
+    tex = spec.add_texture()
+    tex.name = "ground_tex"
+    tex.type = mujoco.mjtTexture.mjTEXTURE_2D
+    tex.builtin = mujoco.mjtBuiltin.mjBUILTIN_CHECKER
+    tex.width = tex.height = 256
+    tex.rgb1 = [0.62, 0.60, 0.55]
+    tex.rgb2 = [0.45, 0.44, 0.40]
+    mat = spec.add_material()
+    mat.name = "ground_mat"
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "ground_tex"
+    mat.texrepeat = [2.0 * rx / 0.2, 2.0 * ry / 0.2]  # 10 cm checker squares
+    mat.reflectance = 0.05
+
+    geom = spec.worldbody.add_geom()
+    geom.name = TERRAIN_GEOM
+    geom.type = mujoco.mjtGeom.mjGEOM_HFIELD
+    geom.hfieldname = TERRAIN_GEOM
+    geom.pos = [hf.x_min + rx, hf.y_min + ry, lo]
+    geom.material = "ground_mat"
+    geom.contype, geom.conaffinity = TERRAIN_CONTYPE, TERRAIN_CONAFFINITY
+    geom.friction = [friction, 0.005, 0.0001]
+    geom.solref = list(solref)
+    geom.solimp = [*solimp, 0.5, 2.0]
+    geom.condim = 3
+    geom.group = COLLISION_GROUP  # not drawn: the visual copies below are
+    _add_visual_terrain(spec, terrain, (sx0, sx1, sy0, sy1), resolution, lo, span)
+
+
+def _visual_scale(lo: float, span: float) -> tuple[float, float]:
+    """Base z and elevation range of the visual heightfields (see VisualTerrain)."""
+    return lo - VISUAL_FAR_DROP, span + VISUAL_FAR_DROP
+
+
+@dataclass(frozen=True)
+class VisualTerrain:
+    """Where the drawn terrain is: a fine patch near the robot over a coarse far field.
+
+    Rendering a 1 cm heightfield over a whole region costs ~2 us per sample per frame with
+    a software OpenGL (0.5 s a frame for 7 m x 7 m), so the renderer draws two copies that
+    never collide instead: ``terrain_near``, a ``near_size`` square at the collision
+    resolution that :class:`freegait.video.VideoRecorder` moves with the robot, and
+    ``terrain_far``, the region at ``far_resolution`` with the patch carved out (dropped
+    below the patch), so the two never overlap.
+    """
+
+    lo: float
+    span: float
+    resolution: float
+    near_size: float
+    far_resolution: float
+    far_origin: tuple[float, float]
+    far_shape: tuple[int, int]
+
+    def near_samples(self) -> int:
+        return round(self.near_size / self.resolution) + 1
+
+    def near_corner(self, x: float, y: float) -> tuple[float, float]:
+        """Lower-left sample of the patch centred near (x, y): a whole number of checker
+        periods from the far field's corner, so both draw the same checker squares."""
+        half, period = 0.5 * self.near_size, 2 * CHECKER
+        fx0, fy0 = self.far_origin
+        return (fx0 + round((x - half - fx0) / period) * period,
+                fy0 + round((y - half - fy0) / period) * period)
+
+    def near_data(self, terrain: object, x0: float, y0: float) -> np.ndarray:
+        n = self.near_samples()
+        hf = terrain.heightfield(  # type: ignore[attr-defined]
+            x0, x0 + (n - 1) * self.resolution, y0, y0 + (n - 1) * self.resolution,
+            self.resolution,
+        )
+        h = np.asarray(hf.heights, dtype=float)[:n, :n]
+        base, scale = _visual_scale(self.lo, self.span)
+        return np.clip((h - base) / scale, 0.0, 1.0)
+
+    def far_data(self, far_heights: np.ndarray, x0: float, y0: float) -> np.ndarray:
+        """Far-field data with the patch at lower-left (x0, y0) carved out."""
+        base, scale = _visual_scale(self.lo, self.span)
+        data = np.clip((far_heights - base) / scale, 0.0, 1.0)
+        fx0, fy0 = self.far_origin
+        r = self.far_resolution
+        size = (self.near_samples() - 1) * self.resolution
+        i0 = math.ceil((x0 - fx0) / r) + 1
+        i1 = math.floor((x0 + size - fx0) / r) - 1
+        j0 = math.ceil((y0 - fy0) / r) + 1
+        j1 = math.floor((y0 + size - fy0) / r) - 1
+        ny, nx = data.shape
+        if i1 >= i0 and j1 >= j0:
+            data[max(j0, 0):min(j1 + 1, ny), max(i0, 0):min(i1 + 1, nx)] = 0.0
+        return data
+
+
+def _add_hfield_geom(spec: mujoco.MjSpec, name: str, x0: float, y0: float, res: float,
+                     data: np.ndarray, base: float, scale: float) -> None:
+    ny, nx = data.shape
+    asset = spec.add_hfield()
+    asset.name = name
+    asset.nrow, asset.ncol = ny, nx
+    rx, ry = 0.5 * (nx - 1) * res, 0.5 * (ny - 1) * res
+    asset.size = [rx, ry, scale, 0.05]
+    asset.userdata = data.ravel().astype(np.float32).tolist()
+    geom = spec.worldbody.add_geom()
+    geom.name = name
+    geom.type = mujoco.mjtGeom.mjGEOM_HFIELD
+    geom.hfieldname = name
+    geom.pos = [x0 + rx, y0 + ry, base]
+    mat = spec.add_material()
+    mat.name = f"{name}_mat"
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "ground_tex"
+    mat.texrepeat = [2.0 * rx / (2 * CHECKER), 2.0 * ry / (2 * CHECKER)]
+    mat.reflectance = 0.05
+    geom.material = mat.name
+    geom.contype = geom.conaffinity = 0
+    geom.group = 0
+
+
+def _add_visual_terrain(spec: mujoco.MjSpec, terrain: object,
+                        bounds: tuple[float, float, float, float], resolution: float,
+                        lo: float, span: float) -> None:
+    sx0, sx1, sy0, sy1 = bounds
+    far_res = max(VISUAL_FAR_RESOLUTION, resolution)
+    fx0 = (math.floor(sx0 / far_res - 0.5) + 0.5) * far_res
+    fy0 = (math.floor(sy0 / far_res - 0.5) + 0.5) * far_res
+    fx1 = (math.ceil(sx1 / far_res - 0.5) + 0.5) * far_res
+    fy1 = (math.ceil(sy1 / far_res - 0.5) + 0.5) * far_res
+    far = np.asarray(terrain.heightfield(fx0, fx1, fy0, fy1, far_res).heights,  # type: ignore[attr-defined]
+                     dtype=float)
+    near_size = min(VISUAL_NEAR_SIZE, sx1 - sx0, sy1 - sy0)
+    near_size = max(2, round(near_size / resolution)) * resolution
+    view = VisualTerrain(lo=lo, span=span, resolution=resolution, near_size=near_size,
+                         far_resolution=far_res, far_origin=(fx0, fy0),
+                         far_shape=far.shape)
+    x0, y0 = view.near_corner(0.0, 0.0)
+    base, scale = _visual_scale(lo, span)
+    _add_hfield_geom(spec, VISUAL_NEAR, x0, y0, resolution, view.near_data(terrain, x0, y0),
+                     base, scale)
+    _add_hfield_geom(spec, VISUAL_FAR, fx0, fy0, far_res, view.far_data(far, x0, y0),
+                     base, scale)
+
+
+def visual_terrain(model: mujoco.MjModel, terrain: object) -> tuple[VisualTerrain, np.ndarray]:
+    """The :class:`VisualTerrain` of a compiled model, and its far-field heights [m]."""
+    def grid(name: str) -> tuple[float, float, float, int, int]:
+        g = model.geom(name)
+        h = model.hfield(name)
+        nrow, ncol = int(h.nrow[0]), int(h.ncol[0])
+        rx, ry = float(h.size[0]), float(h.size[1])
+        return (float(g.pos[0]) - rx, float(g.pos[1]) - ry, 2 * rx / (ncol - 1), nrow, ncol)
+
+    coll = model.hfield(TERRAIN_GEOM)
+    lo = float(model.geom(TERRAIN_GEOM).pos[2])
+    span = float(coll.size[2])
+    _, _, res, _, _ = grid(TERRAIN_GEOM)
+    _, _, _, _, near_n = grid(VISUAL_NEAR)
+    fx0, fy0, far_res, fny, fnx = grid(VISUAL_FAR)
+    far = np.asarray(terrain.heightfield(  # type: ignore[attr-defined]
+        fx0, fx0 + (fnx - 1) * far_res, fy0, fy0 + (fny - 1) * far_res, far_res).heights,
+        dtype=float)[:fny, :fnx]
+    view = VisualTerrain(lo=lo, span=span, resolution=res, near_size=(near_n - 1) * res,
+                         far_resolution=far_res, far_origin=(fx0, fy0), far_shape=(fny, fnx))
+    return view, far
+
+
+def place_visual_patch(model: mujoco.MjModel, terrain: object, view: VisualTerrain,
+                       far: np.ndarray, x: float, y: float) -> tuple[float, float]:
+    """Centre the drawn fine patch near (x, y): rewrites both visual heightfields' data and
+    the patch's position in ``model`` (re-upload them to a render context afterwards).
+    Returns the patch's lower-left sample. Physics is untouched: neither copy collides."""
+    x0, y0 = view.near_corner(x, y)
+    near = model.hfield(VISUAL_NEAR)
+    n = view.near_samples()
+    adr = int(model.hfield_adr[near.id])
+    model.hfield_data[adr:adr + n * n] = view.near_data(terrain, x0, y0).ravel()
+    half = 0.5 * (n - 1) * view.resolution
+    gid = model.geom(VISUAL_NEAR).id
+    model.geom_pos[gid, :2] = [x0 + half, y0 + half]
+    fid = model.hfield(VISUAL_FAR).id
+    fadr = int(model.hfield_adr[fid])
+    model.hfield_data[fadr:fadr + far.size] = view.far_data(far, x0, y0).ravel()
+    return x0, y0
