@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from freegait.errors import RobotModelError
+from freegait.robot.chain import ChainArrays, ChainLeg
 from freegait.robot.leg import LegArrays, LegGeometry
 from freegait.robot.workspace import CylinderWorkspaces
 
@@ -27,7 +29,7 @@ class LegSpec:
         workspace_above: height [m] the foot may rise above the reference height.
     """
 
-    geometry: LegGeometry
+    geometry: LegGeometry | ChainLeg
     reference_in_body: tuple[float, float, float]
     workspace_radius: float = 0.05
     workspace_below: float = 0.06
@@ -60,6 +62,9 @@ class RobotModel:
         legs: the legs in ring order.
         body_length, body_width, body_height: box dimensions [m].
         body_mass: body mass [kg] (legs add their own).
+        body_com: the body's centre of mass [m] in the body frame.
+        source: the robot description an imported robot came from (builds its MuJoCo body).
+        stance: the values an imported robot's stance was chosen with, for the record.
         validate: check reachability of every workspace (skip only in trusted hot paths).
     """
 
@@ -69,6 +74,9 @@ class RobotModel:
     body_width: float = 0.16
     body_height: float = 0.05
     body_mass: float = 1.5
+    body_com: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    source: Any = field(default=None, compare=False)
+    stance: Any = field(default=None, compare=False)
     validate: bool = field(default=True, compare=False)
 
     def __post_init__(self) -> None:
@@ -83,20 +91,30 @@ class RobotModel:
                 raise RobotModelError(
                     f"body.{attr.removeprefix('body_')}", f"must be > 0, got {value!r}"
                 )
-        arrays = LegArrays.from_legs(tuple(leg.geometry for leg in self.legs))
         ws = CylinderWorkspaces(
             centre=np.array([leg.reference_in_body for leg in self.legs], dtype=float),
             radius=np.array([leg.workspace_radius for leg in self.legs], dtype=float),
             z_below=np.array([leg.workspace_below for leg in self.legs], dtype=float),
             z_above=np.array([leg.workspace_above for leg in self.legs], dtype=float),
         )
-        object.__setattr__(self, "_arrays", arrays)
+        object.__setattr__(self, "_arrays", self._kinematics(ws.centre))
         object.__setattr__(self, "_workspaces", ws)
         if self.validate:
             self._check_reachable()
 
+    def _kinematics(self, refs: Array) -> LegArrays | ChainArrays:
+        geometries = tuple(leg.geometry for leg in self.legs)
+        if all(isinstance(g, LegGeometry) for g in geometries):
+            return LegArrays.from_legs(geometries)  # type: ignore[arg-type]
+        if all(isinstance(g, ChainLeg) for g in geometries):
+            return ChainArrays.from_legs(geometries).seeded(refs)  # type: ignore[arg-type]
+        raise RobotModelError("legs", "all legs must be of one kind (built-in or imported)")
+
     def _check_reachable(self) -> None:
         ws, arrays = self.workspaces, self.leg_arrays
+        if isinstance(arrays, ChainArrays):
+            self._check_reachable_batch(arrays)
+            return
         refs = ws.centre
         for i, leg in enumerate(self.legs):
             name = f"legs.{leg.geometry.name}"
@@ -122,6 +140,40 @@ class RobotModel:
                         f"({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}) m in the body frame; "
                         "shrink workspace_radius/below/above or move the reference",
                     )
+        self._check_neighbours()
+
+    def _check_reachable_batch(self, arrays: ChainArrays) -> None:
+        """The checks of :meth:`_check_reachable`, all sample points in one IK call."""
+        refs = self.workspaces.centre
+        samples = [self.workspaces.boundary_samples(i) for i in range(self.n_legs)]
+        trial = np.broadcast_to(refs, (len(samples[0]), *refs.shape)).copy()
+        for i, pts in enumerate(samples):
+            trial[:, i] = pts
+        _, ref_ok = arrays.ik(refs)
+        _, ok = arrays.ik(trial)
+        for i, leg in enumerate(self.legs):
+            name = f"legs.{leg.geometry.name}"
+            if refs[i, 2] >= leg.geometry.mount_in_body[2]:
+                raise RobotModelError(
+                    f"{name}.reference", "the reference foot must lie below the leg's mount"
+                )
+            if not ref_ok[i]:
+                raise RobotModelError(
+                    f"{name}.reference",
+                    "the leg cannot reach its reference position (it cannot reach the ground)",
+                )
+            if not ok[:, i].all():
+                point = samples[i][int(np.argmin(ok[:, i]))]
+                raise RobotModelError(
+                    f"{name}.workspace",
+                    "workspace not reachable by the leg at "
+                    f"({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}) m in the body frame; "
+                    "shrink workspace_radius/below/above or move the reference",
+                )
+        self._check_neighbours()
+
+    def _check_neighbours(self) -> None:
+        ws, refs = self.workspaces, self.workspaces.centre
         n = self.n_legs
         for i in range(n):
             j = (i + 1) % n
@@ -143,7 +195,7 @@ class RobotModel:
         return tuple(leg.geometry.name for leg in self.legs)
 
     @property
-    def leg_arrays(self) -> LegArrays:
+    def leg_arrays(self) -> LegArrays | ChainArrays:
         return self._arrays  # type: ignore[attr-defined]
 
     @property
@@ -179,9 +231,16 @@ class RobotModel:
     def com_in_body(self, q: ArrayLike) -> Array:
         """Centre of mass [m] in the body frame for joint angles ``q`` (n, 3) [rad].
 
-        Each link's mass sits at its midpoint; the body's at the origin.
+        Built-in legs: each link's mass sits at its midpoint, the body's at the origin.
+        Imported legs: each link's mass at its own centre of mass, the body's at ``body_com``.
         """
-        pts = self.leg_arrays.joint_points(q)
+        arrays = self.leg_arrays
+        if isinstance(arrays, ChainArrays):
+            com = arrays.link_coms(q)
+            total = np.einsum("nl,nlk->k", arrays.link_mass, com)
+            total = total + self.body_mass * np.asarray(self.body_com)
+            return total / self.total_mass
+        pts = arrays.joint_points(q)
         mid = 0.5 * (pts[:, :-1, :] + pts[:, 1:, :])  # (n, 3 links, 3)
         m = np.array(
             [
