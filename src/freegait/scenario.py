@@ -43,6 +43,7 @@ from freegait.controller.config import ControllerConfig
 from freegait.errors import ScenarioError
 from freegait.robot.loader import resolve_robot
 from freegait.robot.model import RobotModel
+from freegait.robot.stance import OVERRIDES as STANCE_OVERRIDES
 
 Array = NDArray[np.float64]
 
@@ -57,7 +58,7 @@ _TOP_KEYS = (
     "duration", "sim", "seed", "control_dt", "robot", "terrain", "controller", "mujoco",
     "initial", "commands",
 )
-_ROBOT_KEYS = ("model",)
+_ROBOT_KEYS = ("model", *STANCE_OVERRIDES)
 _INITIAL_KEYS = ("feet", "seed")
 _COMMAND_KEYS = ("t", "radius", "crab", "vx", "vy", "wz", "max_speed", "max_yaw_rate", "stop")
 _TWIST_KEYS = ("vx", "vy", "wz")
@@ -131,7 +132,9 @@ class Scenario:
         sim: ``"kinematic"`` or ``"mujoco"``.
         seed: default seed of the terrain and of the random initial stance.
         control_dt: control period [s].
-        robot_model: built-in robot name or robot TOML path.
+        robot_model: built-in robot name or robot file path (TOML, URDF or MJCF).
+        robot_overrides: stance values of a URDF/MJCF robot fixed in ``[robot]``
+            (``standing_height``, ``workspace_radius``, ...).
         base_dir: directory relative robot paths are resolved against (the scenario file's).
         terrain_kind: terrain kind, one of ``freegait.terrain.TERRAIN_KINDS``.
         terrain_params: the kind's parameters (``seed`` filled in from ``seed`` if the kind
@@ -150,6 +153,7 @@ class Scenario:
     seed: int = 0
     control_dt: float = 0.01
     robot_model: str = "hexapod"
+    robot_overrides: Mapping[str, float] = field(default_factory=dict)
     base_dir: str | None = None
     terrain_kind: str = "flat"
     terrain_params: Mapping[str, Any] = field(default_factory=dict)
@@ -189,7 +193,7 @@ class Scenario:
 
     def build_robot(self) -> RobotModel:
         """The robot model (built-in or loaded from its file)."""
-        return resolve_robot(self.robot_model, self.base_dir)
+        return resolve_robot(self.robot_model, self.base_dir, self.robot_overrides)
 
     def build_terrain(self) -> Any:
         """The terrain (a ``freegait.terrain.Terrain``)."""
@@ -443,6 +447,7 @@ def scenario_from_dict(
         seed=seed,
         control_dt=control_dt,
         robot_model=model,
+        robot_overrides={k: v for k, v in robot.items() if k != "model"},
         base_dir=str(path.parent) if path is not None else None,
         terrain_kind=kind,
         terrain_params=terrain_params,

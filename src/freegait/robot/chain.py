@@ -89,6 +89,17 @@ class ChainLeg:
         arrays = ChainArrays.from_legs((self,))
         return arrays.joint_points(np.asarray(q, dtype=float)[None, :])[0]
 
+    def last_link_rotation(self, q: ArrayLike) -> Array:
+        """Rotation (3, 3) of the last link's frame in the body frame at joint angles ``q``."""
+        theta = np.asarray(q, dtype=float) - self.q0
+        rot = np.eye(3)
+        for k in range(3):
+            a = self.axis[k]
+            kx = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+            turn = np.eye(3) + math.sin(theta[k]) * kx + (1 - math.cos(theta[k])) * kx @ kx
+            rot = rot @ self.rotation[k] @ turn
+        return rot
+
     @property
     def link_lengths(self) -> tuple[float, float, float]:
         """Distances [m] coxa anchor -> femur anchor -> knee anchor -> foot at q = q0."""

@@ -35,6 +35,8 @@ from typing import Any
 
 from freegait.errors import RobotModelError
 from freegait.robot.builtin import BUILTIN_ROBOTS, builtin_robot
+from freegait.robot.description import MJCF_SUFFIXES, URDF_SUFFIXES
+from freegait.robot.imported import load_description
 from freegait.robot.leg import LegGeometry
 from freegait.robot.model import LegSpec, RobotModel
 
@@ -206,8 +208,11 @@ def _leg_spec(i: int, raw: Any, defaults: Mapping[str, Any]) -> LegSpec:
 
 
 def load_robot(path: str | Path) -> RobotModel:
-    """Load a robot from a TOML file (format in the module docstring and the README)."""
+    """Load a robot from a TOML file (format in the module docstring and the README), or
+    from a URDF or MJCF description (:func:`freegait.robot.imported.load_description`)."""
     p = Path(path)
+    if p.suffix.lower() in URDF_SUFFIXES + MJCF_SUFFIXES:
+        return load_description(p)
     try:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -221,19 +226,28 @@ def load_robot(path: str | Path) -> RobotModel:
     return robot_from_dict(data, default_name=p.stem)
 
 
-def resolve_robot(model: str, base_dir: str | Path | None = None) -> RobotModel:
-    """A built-in robot by name, or a robot TOML file by path.
+def resolve_robot(model: str, base_dir: str | Path | None = None,
+                  overrides: Mapping[str, float] | None = None) -> RobotModel:
+    """A built-in robot by name, or a robot file by path: TOML, URDF or MJCF.
 
     Args:
-        model: a name in :data:`BUILTIN_ROBOTS`, or a path (anything ending in ``.toml`` or
-            containing a path separator).
+        model: a name in :data:`BUILTIN_ROBOTS`, or a path (anything ending in ``.toml``,
+            ``.urdf`` or ``.xml``, or containing a path separator).
         base_dir: directory that relative paths are relative to (the scenario file's).
+        overrides: stance values fixed by the scenario (``standing_height``,
+            ``workspace_radius``, ...; :mod:`freegait.robot.stance`), for URDF and MJCF
+            robots, whose stance is otherwise chosen automatically.
     """
     if not isinstance(model, str) or not model:
         raise _err("model", f"must be a built-in name ({', '.join(BUILTIN_ROBOTS)}) or a path")
+    described = model.lower().endswith(URDF_SUFFIXES + MJCF_SUFFIXES)
+    if overrides and not described:
+        key = next(iter(overrides))
+        raise _err(key, "only for robots described in URDF or MJCF (their stance is chosen "
+                   "automatically); a TOML robot states its stance in its file")
     if model in BUILTIN_ROBOTS:
         return _builtin_cached(model)
-    if model.endswith(".toml") or "/" in model or "\\" in model:
+    if described or model.endswith(".toml") or "/" in model or "\\" in model:
         path = Path(model).expanduser()
         if not path.is_absolute() and base_dir is not None:
             path = Path(base_dir) / path
@@ -241,6 +255,9 @@ def resolve_robot(model: str, base_dir: str | Path | None = None) -> RobotModel:
             stat = path.resolve().stat()
         except OSError:
             return load_robot(path)  # raises the clear error about the missing file
+        key = tuple(sorted((overrides or {}).items()))
+        if described:
+            return _description_cached(str(path.resolve()), stat.st_mtime_ns, stat.st_size, key)
         return _file_cached(str(path.resolve()), stat.st_mtime_ns, stat.st_size)
     return builtin_robot(model)  # raises the ConfigError listing the built-ins
 
@@ -251,6 +268,12 @@ def resolve_robot(model: str, base_dir: str | Path | None = None) -> RobotModel:
 @functools.cache
 def _builtin_cached(name: str) -> RobotModel:
     return builtin_robot(name)
+
+
+@functools.lru_cache(maxsize=16)
+def _description_cached(path: str, mtime_ns: int, size: int,
+                        overrides: tuple[tuple[str, float], ...]) -> RobotModel:
+    return load_description(Path(path), dict(overrides))
 
 
 @functools.lru_cache(maxsize=64)

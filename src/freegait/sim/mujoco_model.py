@@ -33,6 +33,7 @@ import mujoco
 
 from freegait.errors import ConfigError
 from freegait.robot.model import RobotModel
+from freegait.sim.mujoco_import import add_imported_robot
 from freegait.sim.mujoco_params import PhysicsParams
 from freegait.sim.mujoco_robot import TORSO, add_robot, add_sensors
 from freegait.sim.mujoco_terrain import (
@@ -103,7 +104,10 @@ def build_spec(
 
     _add_sky_and_light(spec)
     add_terrain(spec, terrain, reg, hfield_resolution, p.friction, p.solref, p.solimp)
-    add_robot(spec, robot, p)
+    if robot.source is not None:
+        add_imported_robot(spec, robot, p)
+    else:
+        add_robot(spec, robot, p)
     add_sensors(spec, robot)
     return spec
 
