@@ -53,10 +53,19 @@ class Imported:
     notes: tuple[str, ...]
 
 
+#: The compiler's lower bound on body masses [kg]; bodies that got it are massless.
+_BOUND_MASS = 1e-6
+
+
+def _masses(model: mujoco.MjModel, bodies: list[int]) -> np.ndarray:
+    m = np.array([model.body_mass[b] for b in bodies], dtype=float)
+    return np.where(m <= _BOUND_MASS * (1 + 1e-9), 0.0, m)
+
+
 def _compile(spec: Any, source: str) -> tuple[mujoco.MjModel, mujoco.MjData]:
     import mujoco
 
-    spec.compiler.boundmass = 1e-6
+    spec.compiler.boundmass = _BOUND_MASS
     spec.compiler.boundinertia = 1e-10
     try:
         model = spec.compile()
@@ -156,7 +165,7 @@ def _links(model: mujoco.MjModel, data: mujoco.MjData,
     for k, b in enumerate(bodies):
         nxt = bodies[k + 1] if k < 2 else None
         members = [c for c in _subtree(model, b) if nxt is None or c not in _subtree(model, nxt)]
-        m = np.array([model.body_mass[c] for c in members])
+        m = _masses(model, members)
         mass[k] = m.sum()
         if mass[k] > 0:
             world = (m[:, None] * data.xipos[members]).sum(axis=0) / mass[k]
@@ -210,7 +219,7 @@ def _chain_leg(model: mujoco.MjModel, data: mujoco.MjData, root: int, leg: Found
 
 def _body(model: mujoco.MjModel, data: mujoco.MjData, group: set[int]) -> ImportedBody:
     members = sorted(group)
-    m = np.array([model.body_mass[b] for b in members])
+    m = _masses(model, members)
     com = (m[:, None] * data.xipos[members]).sum(axis=0) / max(m.sum(), 1e-12)
     boxes = body_boxes(model) or body_boxes(model, collision_only=False)
     corners = []
