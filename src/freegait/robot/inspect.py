@@ -101,8 +101,7 @@ def draw_top_view(robot: RobotModel, path: str | Path) -> None:
     ax.set_xlabel("x [m] (body frame)")
     ax.set_ylabel("y [m]")
     ax.set_title(f"{robot.name}: legs at the reference stance, workspaces dashed", fontsize=9)
-    span = float(np.max(np.abs(np.concatenate([ws.centre[:, :2].ravel() + 1.3 * ws.radius.max(),
-                                                ws.centre[:, :2].ravel() - 1.3 * ws.radius.max()]))))
+    span = float(np.max(np.abs(ws.centre[:, :2])) + 1.3 * ws.radius.max())
     ax.set_xlim(-span, span)
     ax.set_ylim(-span, span)
     ax.grid(alpha=0.3)
