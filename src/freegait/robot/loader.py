@@ -28,10 +28,13 @@ from __future__ import annotations
 
 import functools
 import math
+import sys
 import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from freegait.errors import RobotModelError
 from freegait.robot.builtin import BUILTIN_ROBOTS, builtin_robot
@@ -39,6 +42,7 @@ from freegait.robot.description import MJCF_SUFFIXES, URDF_SUFFIXES
 from freegait.robot.imported import load_description
 from freegait.robot.leg import LegGeometry
 from freegait.robot.model import LegSpec, RobotModel
+from freegait.robot.ring import reorder_note, ring_order
 
 #: Defaults of ``[leg_defaults]``: those of the built-in robots (:func:`ring_robot`) and of
 #: :class:`LegGeometry` for limits and masses.
@@ -133,6 +137,7 @@ def robot_from_dict(data: Mapping[str, Any], default_name: str = "robot") -> Rob
     specs = [_leg_spec(i, leg, defaults) for i, leg in enumerate(legs_raw)]
     leg_index = {spec.geometry.name: i for i, spec in enumerate(specs)}
     try:
+        specs = _in_ring_order(specs, f"robot {name}")
         return RobotModel(
             name=name,
             legs=tuple(specs),
@@ -143,6 +148,19 @@ def robot_from_dict(data: Mapping[str, Any], default_name: str = "robot") -> Rob
         )
     except RobotModelError as exc:
         raise _renamed(exc, leg_index) from None
+
+
+def _in_ring_order(specs: list[LegSpec], source: str) -> list[LegSpec]:
+    """The legs around the body by their mounts (:mod:`freegait.robot.ring`), saying so on
+    stderr if the file listed them otherwise."""
+    if len(specs) < 3:
+        return specs  # too few for a ring; the model refuses them
+    names = [spec.geometry.name for spec in specs]
+    order = ring_order(names, np.array([spec.geometry.mount_in_body for spec in specs]))
+    note = reorder_note(source, names, order)
+    if note:
+        print(f"freegait: {note}", file=sys.stderr)
+    return [specs[i] for i in order]
 
 
 def _renamed(exc: RobotModelError, leg_index: Mapping[str, int]) -> RobotModelError:

@@ -64,10 +64,12 @@ def _style_geoms(child: mujoco.MjSpec, p: PhysicsParams, body_names: set[str]) -
 
 
 def _joints(child: mujoco.MjSpec, leg: ChainLeg, p: PhysicsParams) -> None:
+    # The description's elements keep its compiler settings, angles in degrees included.
+    unit = 180.0 / math.pi if child.compiler.degree else 1.0
     for k, jname in enumerate(leg.joint_names):
         joint = child.joint(jname)
         joint.name = f"{leg.name}_q{k + 1}"
-        joint.range = [leg.q_min[k], leg.q_max[k]]
+        joint.range = [leg.q_min[k] * unit, leg.q_max[k] * unit]
         joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
         joint.armature = p.armature
         damping = p.joint_damping
