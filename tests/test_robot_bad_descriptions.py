@@ -1,0 +1,91 @@
+"""Bad robot descriptions: one line naming the link or joint and what was expected, exit
+code 2, nothing written."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("mujoco")
+
+from freegait.cli import main
+from robot_urdf import hexapod_urdf
+
+NO_LEGS = ('<robot name="x"><link name="body"><inertial><mass value="1"/><inertia ixx="1e-3" '
+           'iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>')
+
+CASES = {
+    "malformed": (
+        '<robot name="x">\n<link name="body">\n</robot>\n',
+        "robot.model: malformed.urdf is not well-formed XML: mismatched tag: line 3, column 2",
+    ),
+    "nolegs": (
+        NO_LEGS,
+        "robot.model: no legs found in nolegs.urdf: no chain of joints hangs from the body "
+        "link 'body'",
+    ),
+    "two": (
+        hexapod_urdf(joints=("revolute",) * 2),
+        "robot.legs.L1: the chain body -> L1_link1 -> L1_link2 -> L1_foot has 2 actuated "
+        "joints (L1_j1, L1_j2); a leg needs exactly 3 revolute joints (coxa, femur, tibia)",
+    ),
+    "four": (
+        hexapod_urdf(joints=("revolute",) * 4),
+        "robot.legs.L1: the chain body -> L1_link1 -> L1_link2 -> L1_link3 -> L1_link4 -> "
+        "L1_foot has 4 actuated joints (L1_j1, L1_j2, L1_j3, L1_j4); a leg needs exactly 3 "
+        "revolute joints (coxa, femur, tibia)",
+    ),
+    "prismatic": (
+        hexapod_urdf(joints=("revolute", "prismatic", "revolute")),
+        "robot.legs.L1.L1_j2: joint 'L1_j2' is prismatic; a leg's joints must be revolute",
+    ),
+    "continuous": (
+        hexapod_urdf(joints=("continuous", "revolute", "revolute")),
+        "robot.legs.L1.L1_j1: joint 'L1_j1' is continuous (no limits); a leg's joints must "
+        "be revolute with limits",
+    ),
+    "short": (
+        hexapod_urdf(femur=0.01, tibia=0.01, body_height=0.3),
+        "robot.legs.L1: the foot reaches at most 0.019 m below the body frame, but the ground "
+        "must be 0.156 m below it (body underside 0.150 m down plus 0.3 leg lengths): the "
+        "leg cannot reach the ground",
+    ),
+    "odd": (
+        hexapod_urdf(n_legs=5),
+        "robot.model: odd.urdf has 5 legs (L1, L2, L3, L4, L5); need an even number of legs "
+        ">= 4",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_bad_description_exits_2_with_one_line_and_writes_nothing(case, tmp_path, capsys):
+    text, message = CASES[case]
+    path = tmp_path / f"{case}.urdf"
+    path.write_text(text)
+    out = tmp_path / "out"
+    out.mkdir()
+    png = out / "top.png"
+    assert main(["robot", "inspect", str(path), "--png", str(png)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == f"freegait: error: {message}"
+    assert not any(line.startswith("freegait: error") for line in err[:-1])
+    assert list(out.iterdir()) == []
+
+
+def test_bad_description_in_a_scenario_is_bad_input(tmp_path, capsys):
+    robot = tmp_path / "odd.urdf"
+    robot.write_text(CASES["odd"][0])
+    scenario = tmp_path / "s.toml"
+    scenario.write_text('[robot]\nmodel = "odd.urdf"\n[[commands]]\nt = 0.0\nradius = inf\n')
+    assert main(["run", str(scenario), "--out", str(tmp_path / "run")]) == 2
+    assert capsys.readouterr().err.strip().endswith(CASES["odd"][1])
+    assert not (tmp_path / "run").exists()
+
+
+def test_mjcf_that_is_not_mjcf_is_refused(tmp_path, capsys):
+    path = tmp_path / "robot.xml"
+    path.write_text("<robot name='x'/>")
+    assert main(["robot", "inspect", str(path), "--png", str(tmp_path / "t.png")]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "freegait: error: robot.model: robot.xml: root element <robot>, expected <mujoco> "
+        "(MJCF)")
