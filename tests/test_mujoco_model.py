@@ -4,6 +4,7 @@ its heightfield reproduces the terrain (including holes)."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -134,3 +135,62 @@ def test_bad_parameters_raise_config_error():
         PhysicsParams(kp=-1.0)
     assert e.value.field == "sim.kp"
     assert math.isfinite(PhysicsParams().kp)
+
+
+# ---- imported robots ----------------------------------------------------------------------
+PHANTOMX = Path(__file__).parents[2] / "shared/robots/phantomx/urdf/phantomx.urdf"
+MJCF_HEXAPOD = Path(__file__).parents[1] / "examples/mjcf_hexapod.xml"
+
+
+@pytest.fixture(scope="module")
+def phantomx():
+    from freegait.robot.loader import resolve_robot
+
+    return resolve_robot(str(PHANTOMX))
+
+
+def test_imported_model_has_its_masses_meshes_and_servo_limits(phantomx):
+    m = build_model(phantomx, make_terrain("flat"), region=SMALL)
+    assert m.nu == 18
+    assert m.body("torso").subtreemass[0] == pytest.approx(phantomx.total_mass, rel=1e-5)
+    assert m.nmesh >= 4  # the collision and visual meshes that exist
+    assert "body" not in {m.mesh(i).name for i in range(m.nmesh)}  # the missing one
+    np.testing.assert_allclose(m.actuator_forcerange, [[-2.8, 2.8]] * 18)
+    p = PhysicsParams()
+    jid = m.joint("rf_q2").id
+    assert m.dof_damping[m.jnt_dofadr[jid]] == pytest.approx(p.joint_damping + 2.8 / 5.6548668)
+    np.testing.assert_allclose(m.jnt_range[jid], [-2.6179939, 2.6179939])
+
+
+def test_imported_foot_sites_match_robot_fk(phantomx):
+    m = build_model(phantomx, make_terrain("flat"), region=SMALL)
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(4)
+    arr = phantomx.leg_arrays
+    for _ in range(10):
+        q = arr.q_min + rng.random(arr.q_min.shape) * (arr.q_max - arr.q_min)
+        _set_joints(m, d, phantomx, q)
+        d.qpos[:7] = [0, 0, 0, 1, 0, 0, 0]
+        mujoco.mj_kinematics(m, d)
+        feet = np.array([d.site_xpos[m.site(f"{n}_foot").id] for n in phantomx.leg_names])
+        np.testing.assert_allclose(feet, phantomx.fk(q), atol=1e-9)
+
+
+def test_imported_soles_lie_under_the_feet_at_the_reference():
+    from freegait.robot.loader import resolve_robot
+
+    robot = resolve_robot(str(MJCF_HEXAPOD))  # angles in degrees in its file
+    m = build_model(robot, make_terrain("flat"), region=SMALL)
+    d = mujoco.MjData(m)
+    q, _ = robot.ik(robot.references_in_body)
+    _set_joints(m, d, robot, q)
+    d.qpos[:7] = [0, 0, 0, 1, 0, 0, 0]
+    mujoco.mj_kinematics(m, d)
+    for i, name in enumerate(robot.leg_names):
+        for k in range(3):
+            jid = m.joint(f"{name}_q{k + 1}").id
+            np.testing.assert_allclose(m.jnt_range[jid], [robot.leg_arrays.q_min[i, k],
+                                                          robot.leg_arrays.q_max[i, k]])
+        offset = d.site_xpos[m.site(f"{name}_touch").id] - d.site_xpos[m.site(f"{name}_foot").id]
+        np.testing.assert_allclose(offset[:2], 0.0, atol=1e-12)
+        assert offset[2] < -0.5 * PhysicsParams().foot_radius

@@ -4,9 +4,11 @@ Each leg's reference foot lies along its rest direction (mount to foot with the 
 mid-range, seen from above) at a horizontal reach ``r`` from its mount and a depth ``h``
 (the standing height) under the body frame. Over a grid of ``(h, r)`` the largest workspace
 radius every leg reaches all round (bisection on the cylinder's surface points, through the
-legs' own inverse kinematics, neighbours' cylinders kept apart) is found, and the grid
-point with the widest workspace wins; ties go to the higher stance. The body's underside
-keeps a clearance of :data:`CLEARANCE` leg lengths, the workspace spans
+legs' own inverse kinematics, neighbours' cylinders kept apart) is found. The stance is
+the lowest one whose workspace radius is at least :data:`MIN_RADIUS` leg lengths, at the
+reach giving it the widest workspace (a low body with the feet spread wide tips least; in
+MuJoCo the PhantomX tracks its path three times better at 0.10 m than at 0.15 m). The
+body's underside keeps a clearance of :data:`CLEARANCE` leg lengths, the workspace spans
 :data:`HEIGHT_FRACTION` leg lengths above and below its reference. Any of
 ``standing_height``, ``reach``, ``workspace_radius``, ``workspace_below``,
 ``workspace_above`` may be fixed by the scenario's ``[robot]`` table.
@@ -30,6 +32,8 @@ HEIGHT_FRACTION = 0.21
 #: Grid sizes over standing height and reach; bisection steps of the workspace radius.
 GRID = 9
 BISECTIONS = 6
+#: Workspace radius, as a fraction of the leg length, that the stance must leave at least.
+MIN_RADIUS = 0.15
 #: Gap [m] kept between neighbouring workspaces.
 NEIGHBOUR_GAP = 0.004
 
@@ -115,6 +119,17 @@ def _number(overrides: Mapping[str, float], key: str) -> float | None:
     return float(value)
 
 
+def _pick(heights: np.ndarray, radius: np.ndarray, enough: float) -> int:
+    """The lowest stance with a workspace radius of at least ``enough`` (its widest-workspace
+    reach), or the widest workspace of all if none has that much."""
+    wide = np.flatnonzero(radius >= enough)
+    if not len(wide):
+        return int(np.argmax(radius))
+    low = heights[wide].min()
+    at_low = wide[np.isclose(heights[wide], low)]
+    return int(at_low[np.argmax(radius[at_low])])
+
+
 def choose_stance(legs: tuple[ChainLeg, ...], underside: float,
                   overrides: Mapping[str, float] | None = None) -> Stance:
     """The stance of module docstring for legs in ring order; ``underside`` = body's min z."""
@@ -147,8 +162,7 @@ def choose_stance(legs: tuple[ChainLeg, ...], underside: float,
         mid = 0.5 * (lo + hi)
         ok = _reachable(arrays, refs, mid, below, above)
         lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
-    best = float(lo.max())
-    pick = int(np.flatnonzero(lo >= best - 0.002)[np.argmax(hh[lo >= best - 0.002])])
+    pick = _pick(hh, lo, MIN_RADIUS * length)
     radius = _number(over, "workspace_radius") or 0.95 * float(lo[pick])
     return Stance(float(hh[pick]), float(rr[pick]), radius, below, above,
                   tuple(float(v) for v in yaw))
