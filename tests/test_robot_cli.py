@@ -9,9 +9,9 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from freegait.cli import main  # noqa: E402
-from freegait.robot import builtin_robot  # noqa: E402
-from freegait.robot.imported import load_description  # noqa: E402
+from freegait.cli import main
+from freegait.robot import builtin_robot
+from freegait.robot.imported import load_description
 
 PHANTOMX = Path(__file__).parents[2] / "shared/robots/phantomx/urdf/phantomx.urdf"
 
