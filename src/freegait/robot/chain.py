@@ -32,6 +32,8 @@ IK_MAX_STEPS = 30
 IK_MAX_STEPS_BATCH = 12
 #: Largest joint change [rad] of one Newton step (keeps far targets from jumping branch).
 IK_MAX_STEP = 0.5
+#: Joint step [rad] after which the iteration stops without evaluating the result.
+IK_LAST_STEP = 1e-7
 #: Residual [m] under which a target counts as reached.
 IK_REACHED = 1e-9
 
@@ -177,16 +179,20 @@ class ChainArrays:
         k = np.stack([np.stack([z, -ax[..., 2], ax[..., 1]], axis=-1),
                       np.stack([ax[..., 2], z, -ax[..., 0]], axis=-1),
                       np.stack([-ax[..., 1], ax[..., 0], z], axis=-1)], axis=-2)
-        object.__setattr__(self, "_k", k)  # Rodrigues: R = I + sin t K + (1 - cos t) K^2
+        # Rodrigues: R = I + sin t K + (1 - cos t) K^2; transposed, K^T = -K, (K^2)^T = K^2.
+        object.__setattr__(self, "_k_t", -k)
         object.__setattr__(self, "_k2", k @ k)
         object.__setattr__(self, "_eye", np.eye(3))
+        object.__setattr__(self, "_rotation_t", np.swapaxes(self.rotation, -1, -2))
         # Where each joint's anchor lands in its parent frame (the turn keeps it in place).
         shift = np.einsum("...kij,...kj->...ki", self.rotation, self.anchor) + self.offset
         object.__setattr__(self, "_shift", shift)
-        # Points fixed in each link frame: [foot or next anchor, anchor, centre of mass].
-        local = np.stack([np.stack([self.foot, self.foot, self.foot], axis=-2),
-                          self.anchor, self.link_com], axis=-2)  # (n, 3 joints, 3, 3)
-        object.__setattr__(self, "_local", local)
+        # The points of :meth:`_stack`, each in its own link frame, and the joint axes.
+        points = np.stack([self.foot, self.anchor[..., 2, :], self.link_com[..., 2, :],
+                           self.anchor[..., 1, :], self.link_com[..., 1, :],
+                           self.anchor[..., 0, :], self.link_com[..., 0, :]], axis=-2)
+        object.__setattr__(self, "_points", points)
+        object.__setattr__(self, "_dirs", self.axis[..., ::-1, :].copy())
 
     @classmethod
     def from_legs(cls, legs: tuple[ChainLeg, ...]) -> ChainArrays:
@@ -215,28 +221,22 @@ class ChainArrays:
     def _stack(self, q: Array) -> tuple[Array, Array]:
         """Body-frame points (..., 7, 3) and joint axes (..., 3, 3) for joint angles ``q``.
 
-        Points: foot, then the anchor and the link's centre of mass of joints 3, 2, 1. Each
-        is carried out from its link frame through the joints below it, one 3x3 matrix
-        product per joint (few numpy calls: the cost for one robot is the calls' overhead).
+        Points: foot, then the anchor and the link's centre of mass of joints 3, 2, 1; axes
+        of joints 3, 2, 1. Each is carried out from its link frame through the joints below
+        it, one 3x3 matrix product per joint (few numpy calls: for one robot the calls'
+        overhead is the cost).
         """
         theta = q - self.q0
         s, c = np.sin(theta)[..., None, None], np.cos(theta)[..., None, None]
-        turn = self._eye + s * self._k + (1.0 - c) * self._k2  # (..., 3 joints, 3, 3)
-        pts = self._local[..., 2, :, :]
-        dirs = self.axis[..., 2, None, :]
-        for k in (2, 1, 0):
-            m = _mm(self.rotation[..., k, :, :], turn[..., k, :, :])
-            a = self.anchor[..., k, None, :]
-            mt = np.swapaxes(m, -1, -2)
-            pts = _mm(pts - a, mt) + self._shift[..., k, None, :]
-            dirs = _mm(dirs, mt)
-            if k:
-                shape = (*pts.shape[:-2], 2, 3)
-                pts = np.concatenate(
-                    [pts, np.broadcast_to(self._local[..., k - 1, 1:, :], shape)], axis=-2)
-                dirs = np.concatenate(
-                    [dirs, np.broadcast_to(self.axis[..., k - 1, None, :],
-                                           (*dirs.shape[:-2], 1, 3))], axis=-2)
+        turn_t = self._eye + s * self._k_t + (1.0 - c) * self._k2  # transposed turns
+        shape = q.shape[:-1]
+        pts = np.array(np.broadcast_to(self._points, (*shape, 7, 3)))
+        dirs = np.array(np.broadcast_to(self._dirs, (*shape, 3, 3)))
+        for k, rows in ((2, 3), (1, 5), (0, 7)):
+            mt = _mm(turn_t[..., k, :, :], self._rotation_t[..., k, :, :])  # (R_k T_k)^T
+            pts[..., :rows, :] = (_mm(pts[..., :rows, :] - self.anchor[..., k, None, :], mt)
+                                  + self._shift[..., k, None, :])
+            dirs[..., : 3 - k, :] = _mm(dirs[..., : 3 - k, :], mt)
         return pts, dirs
 
     def joint_points(self, q: ArrayLike) -> Array:
@@ -273,7 +273,13 @@ class ChainArrays:
             residual = np.sqrt(np.sum(err * err, axis=-1))
             if np.all(residual < IK_TOLERANCE):
                 break
-            q = q + _limited(_solve3(jac, err))
+            dq = _limited(_solve3(jac, err))
+            q = q + dq
+            if np.max(np.abs(dq)) < IK_LAST_STEP:
+                # Quadratic convergence: the residual after so small a full step is of the
+                # order of its square; no need to evaluate it.
+                residual = np.sqrt(np.sum((err - _mv(jac, dq)) ** 2, axis=-1))
+                break
         return q, residual
 
     def _newton_batch(self, target: Array, q: Array) -> tuple[Array, Array]:
