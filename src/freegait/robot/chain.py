@@ -89,7 +89,8 @@ class ChainLeg:
     def points(self, q: ArrayLike) -> Array:
         """Anchors of the three joints and the foot [m] in the body frame: (4, 3)."""
         arrays = ChainArrays.from_legs((self,))
-        return arrays.joint_points(np.asarray(q, dtype=float)[None, :])[0]
+        points: Array = arrays.joint_points(np.asarray(q, dtype=float)[None, :])[0]
+        return points
 
     def last_link_rotation(self, q: ArrayLike) -> Array:
         """Rotation (3, 3) of the last link's frame in the body frame at joint angles ``q``."""
@@ -130,7 +131,8 @@ def _mv(m: Array, v: Array) -> Array:
 def _rodrigues(axis: Array, c: Array, s: Array, v: Array) -> Array:
     """Vectors ``v`` turned by the angle of cosine ``c``, sine ``s`` about unit ``axis``."""
     along = (axis * v).sum(axis=-1, keepdims=True)
-    return v * c + _cross(axis, v) * s + axis * (along * (1.0 - c))
+    turned: Array = v * c + _cross(axis, v) * s + axis * (along * (1.0 - c))
+    return turned
 
 
 def _cross(a: Array, b: Array) -> Array:
@@ -152,7 +154,8 @@ def _solve3(m: Array, b: Array) -> Array:
 def _limited(dq: Array) -> Array:
     """A Newton step scaled down so that no joint moves more than :data:`IK_MAX_STEP`."""
     big = np.max(np.abs(dq), axis=-1, keepdims=True)
-    return dq * np.minimum(1.0, IK_MAX_STEP / np.maximum(big, 1e-300))
+    step: Array = dq * np.minimum(1.0, IK_MAX_STEP / np.maximum(big, 1e-300))
+    return step
 
 
 @dataclass(frozen=True)
@@ -172,6 +175,14 @@ class ChainArrays:
     q_seed: Array | None = None  # (n, 3) IK start: the joints at the reference stance
     feet_seed: Array | None = None  # (n, 3) the feet there
     jac_seed_inv: Array | None = None  # (n, 3, 3) inverse Jacobian there
+    # Constants of the kinematics, computed once in __post_init__.
+    _eye: Array = field(init=False, repr=False, compare=False)
+    _k_t: Array = field(init=False, repr=False, compare=False)
+    _k2: Array = field(init=False, repr=False, compare=False)
+    _rotation_t: Array = field(init=False, repr=False, compare=False)
+    _shift: Array = field(init=False, repr=False, compare=False)
+    _points: Array = field(init=False, repr=False, compare=False)
+    _dirs: Array = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         ax = self.axis
@@ -215,7 +226,7 @@ class ChainArrays:
         return ChainArrays(
             self.rotation, self.offset, self.axis, self.anchor, self.q0, self.foot,
             self.q_min, self.q_max, self.link_mass, self.link_com,
-            q_seed=q, feet_seed=self.fk(q), jac_seed_inv=np.linalg.inv(jac),
+            q_seed=q, feet_seed=self.fk(q), jac_seed_inv=np.linalg.inv(jac).astype(float),
         )
 
     def _stack(self, q: Array) -> tuple[Array, Array]:

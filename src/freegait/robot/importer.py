@@ -83,7 +83,7 @@ def _pose(data: mujoco.MjData, b: int) -> tuple[np.ndarray, np.ndarray]:
 
 def _in_frame(data: mujoco.MjData, b: int, world: np.ndarray) -> np.ndarray:
     rot, pos = _pose(data, b)
-    return (world - pos) @ rot
+    return np.asarray((world - pos) @ rot)
 
 
 def _geom_points(model: mujoco.MjModel, data: mujoco.MjData, g: int) -> np.ndarray:
@@ -107,7 +107,7 @@ def _geom_points(model: mujoco.MjModel, data: mujoco.MjData, g: int) -> np.ndarr
             local = unit * size
         else:
             local = unit * size[0]
-    return data.geom_xpos[g] + local @ data.geom_xmat[g].reshape(3, 3).T
+    return np.asarray(data.geom_xpos[g] + local @ data.geom_xmat[g].reshape(3, 3).T)
 
 
 def _rigid_below(model: mujoco.MjModel, b: int) -> list[int]:
@@ -235,7 +235,10 @@ def _body(model: mujoco.MjModel, data: mujoco.MjData, group: set[int]) -> Import
         lo, hi = pts.min(axis=0), pts.max(axis=0)
     else:
         lo, hi = np.full(3, -0.01), np.full(3, 0.01)
-    return ImportedBody(float(m.sum()), tuple(com), tuple(lo), tuple(hi),  # type: ignore[arg-type]
+    def xyz(v: np.ndarray) -> tuple[float, float, float]:
+        return (float(v[0]), float(v[1]), float(v[2]))
+
+    return ImportedBody(float(m.sum()), xyz(com), xyz(lo), xyz(hi),
                         tuple(model.body(b).name for b in members))
 
 

@@ -81,18 +81,19 @@ def draw_top_view(robot: RobotModel, path: str | Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, Rectangle
 
     q, _ = robot.ik(robot.references_in_body)
     pts = robot.leg_arrays.joint_points(q)
     fig, ax = plt.subplots(figsize=(5.5, 5.5), dpi=120)
     length, width = robot.body_length, robot.body_width
-    ax.add_patch(plt.Rectangle((-length / 2, -width / 2), length, width, fill=False,
+    ax.add_patch(Rectangle((-length / 2, -width / 2), length, width, fill=False,
                                lw=1.5, color="0.3", label="body"))
     ws = robot.workspaces
     for i, name in enumerate(robot.leg_names):
         ax.plot(pts[i, :, 0], pts[i, :, 1], "-o", ms=3, lw=2, color="tab:blue")
         c = ws.centre[i]
-        ax.add_patch(plt.Circle((c[0], c[1]), ws.radius[i], fill=False, ls="--",
+        ax.add_patch(Circle((c[0], c[1]), ws.radius[i], fill=False, ls="--",
                                 color="tab:green"))
         ax.annotate(f"{i + 1} {name}", (c[0], c[1]), ha="center", va="center", fontsize=8)
     ax.annotate("front", (length / 2, 0), xytext=(length / 2 + 0.03, 0),

@@ -10,7 +10,7 @@ down). In the leg plane the foot is at horizontal distance
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -87,6 +87,10 @@ class LegArrays:
     tibia: Array
     q_min: Array  # (n, 3)
     q_max: Array
+    _cos_yaw: Array = field(init=False, repr=False, compare=False)
+    _sin_yaw: Array = field(init=False, repr=False, compare=False)
+    _l2_sq_sum: Array = field(init=False, repr=False, compare=False)
+    _l2l3_twice: Array = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         # Constants of the inverse kinematics, computed once.

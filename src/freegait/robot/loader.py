@@ -273,9 +273,10 @@ def resolve_robot(model: str, base_dir: str | Path | None = None,
             stat = path.resolve().stat()
         except OSError:
             return load_robot(path)  # raises the clear error about the missing file
-        key = tuple(sorted((overrides or {}).items()))
+        fixed = tuple(sorted((overrides or {}).items()))
         if described:
-            return _description_cached(str(path.resolve()), stat.st_mtime_ns, stat.st_size, key)
+            return _description_cached(str(path.resolve()), stat.st_mtime_ns, stat.st_size,
+                                       fixed)
         return _file_cached(str(path.resolve()), stat.st_mtime_ns, stat.st_size)
     return builtin_robot(model)  # raises the ConfigError listing the built-ins
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -78,6 +78,8 @@ class RobotModel:
     source: Any = field(default=None, compare=False)
     stance: Any = field(default=None, compare=False)
     validate: bool = field(default=True, compare=False)
+    _arrays: LegArrays | ChainArrays = field(init=False, repr=False, compare=False)
+    _workspaces: CylinderWorkspaces = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if len(self.legs) < 4 or len(self.legs) % 2:
@@ -196,11 +198,11 @@ class RobotModel:
 
     @property
     def leg_arrays(self) -> LegArrays | ChainArrays:
-        return self._arrays  # type: ignore[attr-defined]
+        return self._arrays
 
     @property
     def workspaces(self) -> CylinderWorkspaces:
-        return self._workspaces  # type: ignore[attr-defined]
+        return self._workspaces
 
     @property
     def references_in_body(self) -> Array:
@@ -239,16 +241,16 @@ class RobotModel:
             com = arrays.link_coms(q)
             total = np.einsum("nl,nlk->k", arrays.link_mass, com)
             total = total + self.body_mass * np.asarray(self.body_com)
-            return total / self.total_mass
+            return np.asarray(total / self.total_mass)
         pts = arrays.joint_points(q)
         mid = 0.5 * (pts[:, :-1, :] + pts[:, 1:, :])  # (n, 3 links, 3)
         m = np.array(
             [
-                [leg.geometry.coxa_mass, leg.geometry.femur_mass, leg.geometry.tibia_mass]
-                for leg in self.legs
+                [g.coxa_mass, g.femur_mass, g.tibia_mass]
+                for g in (cast(LegGeometry, leg.geometry) for leg in self.legs)
             ]
         )
-        return np.einsum("nl,nlk->k", m, mid) / self.total_mass
+        return np.asarray(np.einsum("nl,nlk->k", m, mid) / self.total_mass)
 
     def fk(self, q: ArrayLike) -> Array:
         """Foot positions (n, 3) [m] in the body frame for joint angles (n, 3) [rad]."""

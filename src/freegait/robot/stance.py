@@ -100,13 +100,13 @@ def _reachable(arrays: ChainArrays, refs: np.ndarray, radius: np.ndarray, below:
     off = _ring_samples(radius, below, above)  # (c, m, 3)
     pts = refs[:, None, :, :] + off[:, :, None, :]  # (c, m, n, 3)
     _, ok = arrays.ik(pts)
-    return ok.all(axis=(1, 2))
+    return np.asarray(ok.all(axis=(1, 2)))
 
 
 def _neighbour_limit(refs: np.ndarray) -> np.ndarray:
     nxt = np.roll(refs, -1, axis=-2)
     gap = np.linalg.norm((refs - nxt)[..., :2], axis=-1)
-    return np.min(gap, axis=-1) / 2 - NEIGHBOUR_GAP
+    return np.asarray(np.min(gap, axis=-1) / 2 - NEIGHBOUR_GAP)
 
 
 def _number(overrides: Mapping[str, float], key: str) -> float | None:

@@ -42,12 +42,13 @@ def _inertial(link: ET.Element, mass: float, com: tuple[float, float, float],
                   ixz="0", iyz="0")
 
 
-def _shape(link: ET.Element, origin: dict[str, str], geometry: tuple[str, dict[str, str]]):
+def _shape(link: ET.Element, origin: dict[str, str],
+           geometry: tuple[str, dict[str, str]]) -> None:
     for kind in ("visual", "collision"):
         element = ET.SubElement(link, kind)
-        ET.SubElement(element, "origin", **origin)
+        ET.SubElement(element, "origin", origin)
         geom = ET.SubElement(element, "geometry")
-        ET.SubElement(geom, geometry[0], **geometry[1])
+        ET.SubElement(geom, geometry[0], geometry[1])
 
 
 def _rod_link(robot: ET.Element, name: str, length: float, mass: float) -> None:

@@ -42,8 +42,8 @@ class CylinderWorkspaces:
         """Largest violation [m] of any face of the cylinder (negative inside), per leg."""
         p = np.asarray(feet_in_body, dtype=float)
         dz = p[..., 2] - self.centre[:, 2]
-        return np.maximum.reduce(
-            [self.horizontal_excess(p), dz - self.z_above, -self.z_below - dz]
+        return np.asarray(np.maximum.reduce(
+            [self.horizontal_excess(p), dz - self.z_above, -self.z_below - dz])
         )
 
     def contains(self, feet_in_body: ArrayLike, tol: float = 1e-9) -> NDArray[np.bool_]:
