@@ -159,3 +159,20 @@ def test_builtin_round_trip_through_urdf(name, tmp_path):
     q_back, ok_back = back.ik(robot.references_in_body)
     assert ok.all() and ok_back.all()
     np.testing.assert_allclose(q_back, q, atol=1e-9)
+
+
+def test_unreadable_mesh_formats_become_boxes_with_one_warning(tmp_path, capsys):
+    from robot_urdf import hexapod_urdf
+
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes" / "shin.dae").write_text("<COLLADA/>")
+    mesh = '<visual><geometry><mesh filename="meshes/shin.dae"/></geometry></visual>'
+    text = hexapod_urdf().replace('<link name="L1_link3">', f'<link name="L1_link3">{mesh}', 1)
+    (tmp_path / "r.urdf").write_text(text)
+    robot = load_description(tmp_path / "r.urdf")
+    assert capsys.readouterr().err == (
+        "freegait: warning: r.urdf: mesh meshes/shin.dae is not STL/OBJ/MSH; a box stands in "
+        "for it on L1_link3\n")
+    spec = robot.source.spec()
+    assert not list(spec.meshes)
+    assert sum(g.type == mujoco.mjtGeom.mjGEOM_BOX for g in spec.body("L1_link3").geoms) == 2

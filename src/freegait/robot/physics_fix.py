@@ -4,8 +4,9 @@
   ancestor ``A``, ``A/NAME/rest``, then ``A/rest`` if ``A`` is named ``NAME``, and last any
   ``A/rest`` (a package folder checked out under another name). Relative paths are relative
   to the description's folder (and MJCF's ``meshdir``).
-* A mesh that is not found gives one warning line; the geoms that use it become boxes the
-  size of the link's other geometry (or 2 cm cubes), so the link keeps its mass and looks.
+* A mesh that is not found (or not STL/OBJ) gives one warning line; the geoms that use it
+  become boxes the size of the link's other geometry (or 2 cm cubes), so the link keeps its
+  mass and looks.
 * An inertia is implausible when it is not positive definite, fails the triangle
   inequality of principal moments, or its trace is more than :data:`INERTIA_FACTOR` times
   off that of a uniform box of the link's mass and collision-geometry size; it is then
@@ -25,6 +26,8 @@ if TYPE_CHECKING:
 
 #: Largest ratio between a stated inertia's trace and the geometric estimate's.
 INERTIA_FACTOR = 30.0
+#: Mesh files MuJoCo reads (others, such as Collada .dae, are replaced like missing ones).
+MESH_SUFFIXES = (".stl", ".obj", ".msh")
 #: Half-size [m] of the box standing in for a missing mesh on a link with no other geometry.
 MISSING_MESH_HALF = 0.01
 
@@ -60,12 +63,14 @@ def resolve_meshes(spec: mujoco.MjSpec, description: Path) -> list[str]:
     missing = set()
     for mesh in list(spec.meshes):
         path = _mesh_path(spec, mesh.file, description)
-        if path is not None:
+        if path is not None and path.suffix.lower() in MESH_SUFFIXES:
             mesh.file = str(path.resolve())
             continue
         missing.add(mesh.name)
         users = sorted({g.parent.name for g in spec.geoms if g.meshname == mesh.name})
-        notes.append(f"mesh {mesh.file} not found; a box stands in for it on "
+        why = "not found" if path is None else \
+            f"is not {'/'.join(s.lstrip('.').upper() for s in MESH_SUFFIXES)}"
+        notes.append(f"mesh {mesh.file} {why}; a box stands in for it on "
                      f"{', '.join(users) or 'no link'}")
         spec.delete(mesh)
     for geom in spec.geoms:
