@@ -50,7 +50,6 @@ class Imported:
     name: str
     body: ImportedBody
     legs: tuple[ChainLeg, ...]
-    notes: tuple[str, ...]
 
 
 #: The compiler's lower bound on body masses [kg]; bodies that got it are massless.
@@ -253,4 +252,4 @@ def read_robot(path: str | Path, *, quiet: bool = False) -> Imported:
     legs = tuple(_chain_leg(model, data, root, f, description.velocity_limits, source)
                  for f in found)
     return Imported(description, spec.modelname or description.path.stem,
-                    _body(model, data, group), legs, ())
+                    _body(model, data, group), legs)
