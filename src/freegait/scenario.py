@@ -42,6 +42,7 @@ from freegait.controller.config import ControllerConfig
 from freegait.errors import ScenarioError
 from freegait.robot.loader import resolve_robot
 from freegait.robot.model import RobotModel
+from freegait.robot.stance import OVERRIDES as STANCE_OVERRIDES
 from freegait.sim.mujoco_options import MujocoOptions
 
 Array = NDArray[np.float64]
@@ -55,7 +56,7 @@ _TOP_KEYS = (
     "duration", "sim", "seed", "control_dt", "robot", "terrain", "controller", "mujoco",
     "initial", "commands",
 )
-_ROBOT_KEYS = ("model",)
+_ROBOT_KEYS = ("model", *STANCE_OVERRIDES)
 _INITIAL_KEYS = ("feet", "seed")
 _E = ScenarioError
 
@@ -71,7 +72,9 @@ class Scenario:
         sim: ``"kinematic"`` or ``"mujoco"``.
         seed: default seed of the terrain and of the random initial stance.
         control_dt: control period [s].
-        robot_model: built-in robot name or robot TOML path.
+        robot_model: built-in robot name or robot file path (TOML, URDF or MJCF).
+        robot_overrides: stance values of a URDF/MJCF robot fixed in ``[robot]``
+            (``standing_height``, ``workspace_radius``, ...).
         base_dir: directory relative robot paths are resolved against (the scenario file's).
         terrain_kind: terrain kind, one of ``freegait.terrain.TERRAIN_KINDS``.
         terrain_params: the kind's parameters (``seed`` filled in from ``seed`` if the kind
@@ -90,6 +93,7 @@ class Scenario:
     seed: int = 0
     control_dt: float = 0.01
     robot_model: str = "hexapod"
+    robot_overrides: Mapping[str, float] = field(default_factory=dict)
     base_dir: str | None = None
     terrain_kind: str = "flat"
     terrain_params: Mapping[str, Any] = field(default_factory=dict)
@@ -128,7 +132,7 @@ class Scenario:
 
     def build_robot(self) -> RobotModel:
         """The robot model (built-in or loaded from its file)."""
-        return resolve_robot(self.robot_model, self.base_dir)
+        return resolve_robot(self.robot_model, self.base_dir, self.robot_overrides)
 
     def robot_file(self) -> Path | None:
         """The robot file the scenario names (resolved against ``base_dir``), or None for a
@@ -263,6 +267,7 @@ def scenario_from_dict(
         seed=seed,
         control_dt=top.real("control_dt", 0.01, lo=0, lo_open=True),
         robot_model=_robot_model(top.table("robot", _ROBOT_KEYS)),
+        robot_overrides={k: x for k, x in top.get("robot", {}).items() if k != "model"},
         base_dir=str(path.parent) if path is not None else None,
         terrain_kind=kind,
         terrain_params=terrain_params,
