@@ -1,0 +1,183 @@
+"""A live episode: the scenario's robot stepped one control tick at a time, with any command.
+
+:class:`LiveSession` runs the same sense-act cycle as ``freegait run`` (observe, look up the
+command, controller step, apply, simulator step, log the ground truth), but the command
+comes from the operator at each tick instead of a schedule. Every change of command is kept
+with the simulated time it took effect, so the episode can be written as a scenario that
+``freegait run`` replays tick for tick (:mod:`freegait.live.recording`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from freegait.command import CommandSchedule, DrivingCommand
+from freegait.geometry import invert_transform, matrix_to_rpy, transform_points
+from freegait.interface import GroundTruth, Observation
+from freegait.log import LogRecorder
+from freegait.metrics import STALL_DISTANCE_M, STALL_WINDOW_S, compute_metrics
+from freegait.run import EpisodeResult, _meta, make_simulator
+from freegait.scenario import Scenario
+from freegait.stability import convex_hull
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class CommandChange:
+    """A command and the simulated time [s] of the first tick it was in force."""
+
+    time: float
+    command: DrivingCommand
+
+
+class LiveSession:
+    """One live episode of ``scenario`` (its ``commands`` and ``duration`` are not used).
+
+    Attributes:
+        scenario: the scenario: robot, terrain, simulator, controller, initial stance.
+        robot, terrain, sim, controller: built from it; rebuilt by :meth:`reset`.
+        changes: the commands given so far, with the times they took effect.
+        falls: ticks at which a fall began (the ``fallen`` flag rose).
+    """
+
+    def __init__(self, scenario: Scenario) -> None:
+        self.scenario = scenario
+        self.robot = scenario.build_robot()
+        self.terrain = scenario.build_terrain()
+        self.sim: Any = None
+        self.reset()
+
+    # ---- life cycle ---------------------------------------------------------------------
+    def reset(self) -> None:
+        """Start over: the robot back at its initial stance, the recording emptied."""
+        from freegait.controller import FreeGaitController
+
+        self.sim = make_simulator(self.scenario, self.robot, self.terrain)
+        self.controller = FreeGaitController(self.robot, self.scenario.controller)
+        self.sim.reset(self.scenario.initial_feet(self.robot))
+        self.controller.reset(self.sim.observe())
+        self.truth0: GroundTruth = self.sim.truth()
+        self.truth: GroundTruth = self.truth0
+        self.stance: NDArray[np.bool_] = self.truth0.contact.copy()
+        self.changes: list[CommandChange] = []
+        self.falls = 0
+        self._was_fallen = False
+        self._recorder = LogRecorder()
+        self._stroke = 0.0
+        self._ticks = 0
+        self._poses: deque[tuple[float, float, float]] = deque(
+            maxlen=max(1, round(STALL_WINDOW_S / self.scenario.control_dt)) + 1
+        )
+        self._wall_start = time.perf_counter()
+
+    @property
+    def ticks(self) -> int:
+        """Control ticks stepped since the last reset."""
+        return self._ticks
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s] of the last ground truth."""
+        return float(self.truth.time)
+
+    @property
+    def command(self) -> DrivingCommand:
+        """The command in force (a stop before the first)."""
+        return self.changes[-1].command if self.changes else DrivingCommand.stop()
+
+    # ---- stepping -----------------------------------------------------------------------
+    def step(self, command: DrivingCommand) -> GroundTruth:
+        """Advance one control tick under ``command``; returns the ground truth after it."""
+        sensors = self.sim.observe()
+        if not self.changes or command != self.changes[-1].command:
+            # The first command always starts at t = 0, as a schedule's must.
+            t = float(sensors.time) if self.changes else 0.0
+            self.changes.append(CommandChange(t, command))
+        action = self.controller.step(Observation(sensors, command))
+        self.sim.apply(action)
+        self.sim.step()
+        truth = self.sim.truth()
+        stats = self.controller.stats
+        self._stroke = float(stats.stroke) if stats.stroke else self._stroke
+        rpy = matrix_to_rpy(truth.body_to_world[:3, :3])
+        self._recorder.record(
+            time=truth.time,
+            body_xyz=truth.body_to_world[:3, 3].copy(),
+            body_rpy=rpy,
+            com_xyz=truth.com_in_world,
+            feet_in_world=truth.feet_in_world,
+            contact=truth.contact,
+            stance=action.stance,
+            margin=truth.stability_margin,
+            fallen=truth.fallen,
+            violation=truth.workspace_violation,
+            command_index=len(self.changes) - 1,
+            steps=stats.steps,
+            retries=stats.retries,
+            escapes=stats.escapes,
+            escaping=stats.escaping,
+        )
+        if truth.fallen and not self._was_fallen:
+            self.falls += 1
+        self._was_fallen = bool(truth.fallen)
+        self._poses.append((float(truth.body_to_world[0, 3]), float(truth.body_to_world[1, 3]),
+                            float(rpy[2])))
+        self.truth, self.stance = truth, np.asarray(action.stance, dtype=bool)
+        self._ticks += 1
+        return truth
+
+    # ---- what was done ------------------------------------------------------------------
+    def schedule(self) -> CommandSchedule:
+        """The commands given, as the schedule that replays them."""
+        changes = self.changes or [CommandChange(0.0, DrivingCommand.stop())]
+        return CommandSchedule.from_pairs([(c.time, c.command) for c in changes])
+
+    def result(self) -> EpisodeResult:
+        """The episode so far as ``freegait run`` reports one: log and metrics."""
+        wall = time.perf_counter() - self._wall_start
+        meta = _meta(self.scenario, self.robot, self.terrain, self.controller, self.truth0,
+                     self._stroke, wall)
+        meta["commands"] = [
+            {"t": c.time, "radius": c.command.radius, "crab": c.command.crab,
+             "max_speed": c.command.max_speed, "max_yaw_rate": c.command.max_yaw_rate}
+            for c in self.changes
+        ]
+        log = self._recorder.build(meta)
+        metrics = compute_metrics(log, self.schedule(), self.terrain)
+        return EpisodeResult(log=log, metrics=metrics, scenario=self.scenario,
+                             terrain=self.terrain)
+
+    def stalled(self) -> bool:
+        """Moving under a command that asks for motion, yet still over the last 3 s."""
+        if self.command.is_stop or len(self._poses) < self._poses.maxlen:  # type: ignore[operator]
+            return False
+        (x0, y0, yaw0), (x1, y1, yaw1) = self._poses[0], self._poses[-1]
+        moved = math.hypot(x1 - x0, y1 - y0)
+        turned = abs(math.remainder(yaw1 - yaw0, 2 * math.pi))
+        return moved + self.robot.characteristic_length * turned < STALL_DISTANCE_M
+
+    # ---- what a display shows -----------------------------------------------------------
+    def legs_in_world(self) -> Array:
+        """(n, 4, 3) leg joint points [m] in the world: hip, knee, ankle, foot."""
+        pose = self.truth.body_to_world
+        feet_in_body = transform_points(invert_transform(pose), self.truth.feet_in_world)
+        q, _ = self.robot.ik(feet_in_body)
+        points = self.robot.leg_arrays.joint_points(q)
+        return transform_points(pose, points.reshape(-1, 3)).reshape(points.shape)
+
+    def support_polygon(self) -> Array:
+        """(m, 3) the support polygon's corners [m]: feet in contact and in stance."""
+        feet = self.truth.feet_in_world[self.truth.contact & self.stance]
+        if len(feet) < 3:
+            return feet
+        hull = convex_hull(feet[:, :2])
+        z = [feet[np.argmin(np.hypot(*(feet[:, :2] - p).T)), 2] for p in hull]
+        return np.column_stack([hull, z])
