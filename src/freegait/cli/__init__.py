@@ -17,12 +17,12 @@ import sys
 from collections.abc import Sequence
 from types import ModuleType
 
-from freegait.cli import bench, check, demo, results, robots, run, sweep
+from freegait.cli import bench, check, demo, drive, results, robots, run, sweep
 from freegait.cli._common import EXIT_BAD_INPUT, EXIT_FAILURE, BadInputError, error
 from freegait.errors import ConfigError, FreegaitError
 
 #: The subcommand modules, in help order; a new command is one module and one name here.
-COMMANDS: tuple[ModuleType, ...] = (run, demo, check, robots, sweep, bench, results)
+COMMANDS: tuple[ModuleType, ...] = (run, demo, drive, check, robots, sweep, bench, results)
 
 #: Exit code of a run stopped by Ctrl-C (128 + SIGINT).
 EXIT_INTERRUPTED = 130

@@ -119,7 +119,7 @@ def run_desktop(loop: LiveLoop, stop: threading.Event | None = None,
     from freegait.live.scene import PosedModel
 
     session = loop.session
-    region = session.scenario.mujoco.get("region", (-3.0, 3.0, -3.0, 3.0))
+    region = session.scenario.mujoco.region
     posed = PosedModel(session.robot, session.terrain, region)
     posed.pose(session.truth)
     stop = stop if stop is not None else threading.Event()

@@ -134,7 +134,7 @@ class LiveLoop:
         """The static part of the view: robot dimensions, leg names, terrain heights."""
         s = self.session
         robot = s.robot
-        x0, x1, y0, y1 = getattr(s.sim, "region", (-3.0, 3.0, -3.0, 3.0))
+        x0, x1, y0, y1 = s.scenario.mujoco.region  # the kinematic view shows as much
         resolution = 0.04
         field = s.terrain.heightfield(x0, x1, y0, y1, resolution)
         heights = np.where(np.isfinite(field.heights), field.heights, -0.2)

@@ -41,9 +41,12 @@ def recorded_scenario(base: Scenario, pairs: list[tuple[float, DrivingCommand]],
     data["sim"] = base.sim
     data["control_dt"] = base.control_dt
     data["duration"] = max(1, ticks) * base.control_dt
-    data["commands"] = [command_table(t, c) for t, c in pairs]
+    data.pop("commands", None)
+    # One [[commands]] table each (tomli_w would write short ones inline).
+    commands = "".join("\n[[commands]]\n" + tomli_w.dumps(command_table(t, c))
+                       for t, c in pairs)
     text = ("# Recorded with freegait drive: replay with freegait run.\n"
-            + tomli_w.dumps(data))
+            + tomli_w.dumps(data) + commands)
     return scenario_from_dict(tomllib.loads(text), source=text, source_path=base.source_path)
 
 
