@@ -110,6 +110,7 @@ class WebView:
 
 def _response(connection: ServerConnection, body: str, kind: str) -> Response:
     response = connection.respond(HTTPStatus.OK, body)
+    del response.headers["Content-Type"]  # websockets' Headers add a value on assignment
     response.headers["Content-Type"] = kind
     response.headers["Cache-Control"] = "no-store"
     return response

@@ -158,6 +158,7 @@ socket.onmessage = (event) => {
     legNames = msg.leg_names;
     buildTerrain(msg.terrain);
     buildRobot(msg);
+    window.freegaitView = { body, legLines, feet, support };   // for tests and the console
     const byAction = {};
     for (const [key, action] of Object.entries(keys)) {
       (byAction[action] = byAction[action] || []).push(key === " " ? "space" : key);
@@ -166,6 +167,8 @@ socket.onmessage = (event) => {
       .map(([a, k]) => `${a.padEnd(11)} ${k.join(" ")}`).join("\n");
   } else if (msg.type === "state" && body) {
     showState(msg);
+    controls.update();
+    requestRender();
   }
 };
 socket.onclose = () => { $("alert").textContent = "disconnected from the server"; };
@@ -179,9 +182,13 @@ for (const button of document.querySelectorAll("#pad button")) {
   button.addEventListener("click", () => send(button.dataset.action));
 }
 
-function frame() {
-  controls.update();
-  renderer.render(scene, camera);
-  requestAnimationFrame(frame);
+// Draw on demand (a new state, a camera move), not every animation frame: a software
+// renderer then costs the simulation little.
+let pending = false;
+function requestRender() {
+  if (pending) return;
+  pending = true;
+  requestAnimationFrame(() => { pending = false; renderer.render(scene, camera); });
 }
-frame();
+controls.addEventListener("change", requestRender);
+window.addEventListener("resize", requestRender);
