@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from freegait.command import DrivingCommand
+from freegait.controller import ControllerConfig
 from freegait.errors import ConfigError
 from freegait.live.commands import (
     ACTIONS,
@@ -26,7 +27,6 @@ from freegait.live.pacing import Pacer
 from freegait.live.recording import command_table, write_recording
 from freegait.live.session import LiveSession
 from freegait.robot import builtin_robot
-from freegait.controller import ControllerConfig
 from freegait.run import run_episode
 from freegait.scenario import load_scenario
 
@@ -85,7 +85,7 @@ def test_arc_and_crab_give_the_paper_command():
     assert cmd.radius == pytest.approx(0.2) and cmd.crab == 0.0
     source.apply("left")  # again: stays left
     source.apply("crab_left")
-    vx, vy, wz = source.twist()
+    vx, vy, _ = source.twist()
     # The planar speed stays within the limit on the diagonal.
     assert math.hypot(vx, vy) == pytest.approx(0.4)
     assert source.command().crab == pytest.approx(math.pi / 4)
