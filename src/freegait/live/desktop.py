@@ -94,13 +94,13 @@ def readouts(snapshot: dict[str, Any]) -> tuple[str, str]:
     return labels, values
 
 
-def _draw_support(scn: Any, corners: list[list[float]]) -> None:
+def _draw_support(scn: Any, corners: list[list[float]], lift: float) -> None:
     import mujoco
 
     scn.ngeom = 0
     pts = np.asarray(corners, dtype=float).reshape(-1, 3)
     for i in range(len(pts) if len(pts) > 2 else 0):
-        a, b = pts[i] + [0, 0, 0.005], pts[(i + 1) % len(pts)] + [0, 0, 0.005]
+        a, b = pts[i] + [0, 0, lift], pts[(i + 1) % len(pts)] + [0, 0, lift]
         if scn.ngeom >= scn.maxgeom:
             break
         g = scn.geoms[scn.ngeom]
@@ -120,7 +120,8 @@ def run_desktop(loop: LiveLoop, stop: threading.Event | None = None,
 
     session = loop.session
     region = session.scenario.mujoco.region
-    posed = PosedModel(session.robot, session.terrain, region)
+    posed = PosedModel(session.robot, session.terrain, region,
+                       lift=0.0 if session.scenario.sim == "mujoco" else None)
     posed.pose(session.truth)
     stop = stop if stop is not None else threading.Event()
     history: list[tuple[float, list[bool]]] = []
@@ -143,7 +144,7 @@ def run_desktop(loop: LiveLoop, stop: threading.Event | None = None,
                               and h[0] <= snap["t"]]
                 with viewer.lock():
                     posed.pose(session.truth)
-                    _draw_support(viewer.user_scn, snap["support"])
+                    _draw_support(viewer.user_scn, snap["support"], posed.lift)
                 labels, values = readouts(snap)
                 viewer.set_texts([
                     (None, mujoco.mjtGridPos.mjGRID_TOPLEFT, labels, values),

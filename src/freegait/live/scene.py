@@ -3,7 +3,9 @@
 The kinematic simulator has no MuJoCo model of its own; :class:`PosedModel` compiles one
 (robot and terrain, as :class:`~freegait.sim.mujoco_sim.MujocoSimulator` would) and sets
 its free joint and leg joints from a :class:`~freegait.interface.GroundTruth`: the body
-pose, and the joint angles from inverse kinematics of the feet. Nothing is simulated in it.
+pose, and the joint angles from inverse kinematics of the feet, lifted by the foot radius
+(:attr:`PosedModel.lift`) so that the foot spheres rest on the ground where the kinematic
+feet touch it. Nothing is simulated in it.
 """
 
 from __future__ import annotations
@@ -31,11 +33,14 @@ class PosedModel:
     """
 
     def __init__(self, robot: RobotModel, terrain: object,
-                 region: Sequence[float] = (-3.0, 3.0, -3.0, 3.0)) -> None:
+                 region: Sequence[float] = (-3.0, 3.0, -3.0, 3.0),
+                 lift: float | None = None) -> None:
         self.robot, self.terrain = robot, terrain
         self.params = PhysicsParams()
         self.model = build_model(robot, terrain, region=region, params=self.params)
         self.data = mujoco.MjData(self.model)
+        # MuJoCo's ground truth already has the feet at the sphere centres: lift = 0 there.
+        self.lift = float(self.params.foot_radius if lift is None else lift)
         m = self.model
         self._root = int(m.jnt_qposadr[m.joint("root").id])
         self._joints = np.array([m.jnt_qposadr[m.joint(f"{n}_q{k + 1}").id]
@@ -47,9 +52,8 @@ class PosedModel:
         pose = truth.body_to_world
         quat = np.empty(4)
         mujoco.mju_mat2Quat(quat, np.ascontiguousarray(pose[:3, :3]).ravel())
-        self.data.qpos[self._root:self._root + 7] = np.r_[pose[:3, 3], quat]
+        self.data.qpos[self._root:self._root + 7] = np.r_[pose[:3, 3] + [0, 0, self.lift], quat]
         feet_in_body = transform_points(invert_transform(pose), truth.feet_in_world)
         q, _ = self.robot.ik(feet_in_body)
         self.data.qpos[self._joints] = q.ravel()
-        mujoco.mj_kinematics(self.model, self.data)
-        mujoco.mj_comPos(self.model, self.data)
+        mujoco.mj_forward(self.model, self.data)
