@@ -8,7 +8,6 @@ import shutil
 import subprocess
 import sys
 import textwrap
-import time
 
 import pytest
 
@@ -71,11 +70,13 @@ def test_phase_strip_and_readouts():
                     reason="Debian's xvfb is not installed (make test installs it with apt-get "
                            "where apt is available)")
 def test_viewer_under_xvfb(tmp_path):
-    display = f":{90 + os.getpid() % 100}"
-    xvfb = subprocess.Popen(["Xvfb", display, "-screen", "0", "800x600x24", "-nolisten", "tcp"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # -displayfd: Xvfb picks a free display and writes its number to stdout.
+    xvfb = subprocess.Popen(["Xvfb", "-displayfd", "1", "-screen", "0", "800x600x24",
+                             "-nolisten", "tcp"], stdout=subprocess.PIPE,
+                            stderr=subprocess.DEVNULL, text=True)
     try:
-        time.sleep(1.0)
+        assert xvfb.stdout is not None
+        display = f":{xvfb.stdout.readline().strip()}"
         script = textwrap.dedent(f"""
             from freegait.live.desktop import run_desktop
             from freegait.live.loop import LiveLoop

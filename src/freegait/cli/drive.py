@@ -87,6 +87,10 @@ def handle(args: argparse.Namespace) -> int:
 
     if args.record is not None:
         _check_record_dir(args.record)
+    if not 0 <= args.port <= 65535:
+        raise ConfigError("--port", f"must be in 0..65535, got {args.port}")
+    if not (args.rate > 0 and args.rate < float("inf")):
+        raise ConfigError("--rate", f"must be a finite number > 0, got {args.rate}")
     if not args.web and not os.environ.get("DISPLAY"):
         raise ConfigError("drive", "MuJoCo's viewer needs a display (DISPLAY is not set); "
                                    "use --web to drive from a browser")
