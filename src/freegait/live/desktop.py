@@ -124,37 +124,52 @@ def run_desktop(loop: LiveLoop, stop: threading.Event | None = None,
                        lift=0.0 if session.scenario.sim == "mujoco" else None)
     posed.pose(session.truth)
     stop = stop if stop is not None else threading.Event()
-    history: list[tuple[float, list[bool]]] = []
     names = list(session.robot.leg_names)
-    with mujoco.viewer.launch_passive(posed.model, posed.data,
-                                      key_callback=KeyHandler(loop)) as viewer:
-        viewer.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-        viewer.cam.trackbodyid = posed.model.body("torso").id
-        viewer.cam.distance = 3.5 * session.robot.characteristic_length + 0.5
-        loop.pacer.anchor(session.time)
-        ticks, last_frame = 0, 0.0
-        while viewer.is_running() and not stop.is_set() and (max_ticks is None
-                                                               or ticks < max_ticks):
-            stepped = loop.advance()
-            ticks += int(stepped)
-            if time.monotonic() - last_frame >= FRAME_S or not stepped:
-                snap = loop.snapshot()
-                history.append((snap["t"], snap["stance"]))
-                history[:] = [h for h in history if snap["t"] - h[0] <= PHASE_SPAN_S + 0.2
-                              and h[0] <= snap["t"]]
-                with viewer.lock():
-                    posed.pose(session.truth)
-                    _draw_support(viewer.user_scn, snap["support"], posed.lift)
-                labels, values = readouts(snap)
-                viewer.set_texts([
-                    (None, mujoco.mjtGridPos.mjGRID_TOPLEFT, labels, values),
-                    (None, mujoco.mjtGridPos.mjGRID_BOTTOMLEFT, "phases",
-                     phase_strip(history, names, snap["t"])),
-                ])
-                viewer.sync()
-                last_frame = time.monotonic()
-            if stepped and not loop.paused:
-                loop.pacer.wait(session.time)
-            else:
-                time.sleep(IDLE_S)
-                loop.pacer.anchor(session.time)
+    before = set(threading.enumerate())
+    try:
+        with mujoco.viewer.launch_passive(posed.model, posed.data,
+                                          key_callback=KeyHandler(loop)) as viewer:
+            _drive(viewer, loop, posed, stop, max_ticks, names)
+    finally:
+        # The viewer's render thread is a daemon: let it finish before the interpreter
+        # exits, or it may be torn down while drawing (a crash at exit).
+        for thread in set(threading.enumerate()) - before:
+            thread.join(timeout=5.0)
+
+
+def _drive(viewer: Any, loop: LiveLoop, posed: Any, stop: threading.Event,
+           max_ticks: int | None, names: list[str]) -> None:
+    import mujoco
+
+    session = loop.session
+    history: list[tuple[float, list[bool]]] = []
+    viewer.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+    viewer.cam.trackbodyid = posed.model.body("torso").id
+    viewer.cam.distance = 3.5 * session.robot.characteristic_length + 0.5
+    loop.pacer.anchor(session.time)
+    ticks, last_frame = 0, 0.0
+    while viewer.is_running() and not stop.is_set() and (max_ticks is None
+                                                           or ticks < max_ticks):
+        stepped = loop.advance()
+        ticks += int(stepped)
+        if time.monotonic() - last_frame >= FRAME_S or not stepped:
+            snap = loop.snapshot()
+            history.append((snap["t"], snap["stance"]))
+            history[:] = [h for h in history if snap["t"] - h[0] <= PHASE_SPAN_S + 0.2
+                          and h[0] <= snap["t"]]
+            with viewer.lock():
+                posed.pose(session.truth)
+                _draw_support(viewer.user_scn, snap["support"], posed.lift)
+            labels, values = readouts(snap)
+            viewer.set_texts([
+                (None, mujoco.mjtGridPos.mjGRID_TOPLEFT, labels, values),
+                (None, mujoco.mjtGridPos.mjGRID_BOTTOMLEFT, "phases",
+                 phase_strip(history, names, snap["t"])),
+            ])
+            viewer.sync()
+            last_frame = time.monotonic()
+        if stepped and not loop.paused:
+            loop.pacer.wait(session.time)
+        else:
+            time.sleep(IDLE_S)
+            loop.pacer.anchor(session.time)
