@@ -273,3 +273,20 @@ def test_recorded_drive_replays_to_the_same_end_pose(scenario, tmp_path):
     assert len(replay.scenario.schedule.commands) == len(loop.session.changes) == 8
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["distance_m"] == pytest.approx(replay.metrics["distance_m"], abs=1e-3)
+
+
+def test_a_reset_starts_the_recording_afresh(scenario, tmp_path):
+    loop = LiveLoop(LiveSession(scenario))
+    loop.press("forward")
+    for _ in range(120):
+        loop.advance()
+    loop.press("reset")
+    loop.press("crab_left")
+    for _ in range(150):
+        loop.advance()
+    write_recording(loop.session, tmp_path)
+    replay = run_episode(load_scenario(tmp_path / "scenario.toml"), progress=False)
+    assert replay.log.n_ticks == 150
+    end = loop.session.truth.body_to_world[:3, 3]
+    assert np.linalg.norm(replay.log.body_xyz[-1] - end) < 1e-3
+    assert end[1] > 0.02  # it crabbed left after the reset
