@@ -13,19 +13,21 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 from collections.abc import Sequence
 from types import ModuleType
 
 from freegait.cli import bench, check, demo, drive, results, robots, run, sweep
-from freegait.cli._common import EXIT_BAD_INPUT, EXIT_FAILURE, BadInputError, error
+from freegait.cli._common import (
+    EXIT_BAD_INPUT,
+    EXIT_FAILURE,
+    EXIT_INTERRUPTED,
+    BadInputError,
+    error,
+)
 from freegait.errors import ConfigError, FreegaitError
 
 #: The subcommand modules, in help order; a new command is one module and one name here.
 COMMANDS: tuple[ModuleType, ...] = (run, demo, drive, check, robots, sweep, bench, results)
-
-#: Exit code of a run stopped by Ctrl-C (128 + SIGINT).
-EXIT_INTERRUPTED = 130
 
 
 def parser() -> argparse.ArgumentParser:
@@ -64,7 +66,3 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_INTERRUPTED
     except BrokenPipeError:
         return EXIT_FAILURE
-
-
-if __name__ == "__main__":
-    sys.exit(main())

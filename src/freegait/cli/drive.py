@@ -62,11 +62,11 @@ def drive_scenario(path: str | None, sim: str | None) -> Any:
         sim = "mujoco"
     if sim is None or sim == scenario.sim:
         return scenario
-    import tomli_w
+    import tomlkit
 
-    data = tomllib.loads(scenario.source)
-    data["sim"] = sim
-    text = tomli_w.dumps(data)
+    doc = tomlkit.parse(scenario.source)
+    doc["sim"] = sim
+    text = tomlkit.dumps(doc)
     return scenario_from_dict(tomllib.loads(text), source=text, source_path=scenario.source_path)
 
 

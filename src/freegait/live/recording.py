@@ -12,7 +12,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-import tomli_w
+import tomlkit
 
 from freegait.command import DrivingCommand
 from freegait.run import EpisodeResult, write_outputs
@@ -37,16 +37,23 @@ def command_table(t: float, command: DrivingCommand) -> dict[str, Any]:
 def recorded_scenario(base: Scenario, pairs: list[tuple[float, DrivingCommand]],
                       ticks: int) -> Scenario:
     """``base`` with ``duration`` = ``ticks`` control periods and ``commands`` = ``pairs``."""
-    data = tomllib.loads(base.source) if base.source else {}
-    data["sim"] = base.sim
-    data["control_dt"] = base.control_dt
-    data["duration"] = max(1, ticks) * base.control_dt
-    data.pop("commands", None)
-    # One [[commands]] table each (tomli_w would write short ones inline).
-    commands = "".join("\n[[commands]]\n" + tomli_w.dumps(command_table(t, c))
-                       for t, c in pairs)
-    text = ("# Recorded with freegait drive: replay with freegait run.\n"
-            + tomli_w.dumps(data) + commands)
+    # Edit the scenario's own text, so its comments and layout are kept.
+    doc = tomlkit.parse(base.source) if base.source else tomlkit.document()
+    for key in ("sim", "control_dt", "duration", "commands"):
+        if key in doc:
+            del doc[key]
+    head = tomlkit.document()
+    head.add(tomlkit.comment("Recorded with freegait drive: replay with freegait run."))
+    head["sim"] = base.sim
+    head["control_dt"] = base.control_dt
+    head["duration"] = max(1, ticks) * base.control_dt
+    commands = tomlkit.aot()
+    for t, c in pairs:
+        commands.append(tomlkit.item(command_table(t, c)))
+    tail = tomlkit.document()
+    tail["commands"] = commands
+    text = tomlkit.dumps(head) + "\n" + tomlkit.dumps(doc).strip("\n") + "\n\n" + \
+        tomlkit.dumps(tail)
     return scenario_from_dict(tomllib.loads(text), source=text, source_path=base.source_path)
 
 
