@@ -290,3 +290,14 @@ def test_a_reset_starts_the_recording_afresh(scenario, tmp_path):
     end = loop.session.truth.body_to_world[:3, 3]
     assert np.linalg.norm(replay.log.body_xyz[-1] - end) < 1e-3
     assert end[1] > 0.02  # it crabbed left after the reset
+
+
+def test_measured_speed_is_the_distance_over_the_last_second(scenario):
+    session = LiveSession(scenario)
+    command = DrivingCommand.from_twist(0.2, 0.0, 0.0)
+    xy = []
+    for _ in range(300):
+        xy.append(session.step(command).body_to_world[:2, 3].copy())
+    expected = float(np.hypot(*(xy[-1] - xy[-101]))) / 1.0
+    assert session.speed() == pytest.approx(expected, rel=1e-9)
+    assert 0.1 < session.speed() < 0.2 * 1.01  # walking, at about the commanded cap

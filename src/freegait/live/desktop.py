@@ -81,12 +81,13 @@ def readouts(snapshot: dict[str, Any]) -> tuple[str, str]:
     status = "FALLEN" if snapshot["fallen"] else ("STALLED" if snapshot["stalled"] else "ok")
     if snapshot["paused"]:
         status += ", paused"
-    labels = "time\ncommand\ntwist\nlevel\nmargin\nfalls\nstatus"
+    labels = "time\ncommand\ntwist\nlevel\nspeed\nmargin\nfalls\nstatus"
     values = "\n".join([
         f"{snapshot['t']:.2f} s" + (" (behind real time)" if snapshot["lagging"] else ""),
         snapshot["command"],
         f"vx {vx:.2f}  vy {vy:.2f} m/s  wz {wz:.2f} rad/s",
         f"{round(100 * snapshot['level'])} % of the limits",
+        f"{snapshot['speed_mps']:.3f} m/s",
         "no support" if margin is None else f"{1000 * margin:.0f} mm",
         str(snapshot["falls"]),
         status,

@@ -113,6 +113,7 @@ class LiveLoop:
                 "body_rotation": _rounded(pose[:3, :3], 5),
                 "body_rpy": _rounded([roll, pitch, yaw]),
                 "distance_m": round(float(np.hypot(*(pose[:2, 3] - start[:2]))), 5),
+                "speed_mps": round(s.speed(), 4),
                 "legs": _rounded(s.legs_in_world()),
                 "contact": [bool(c) for c in truth.contact],
                 "stance": [bool(c) for c in s.stance],

@@ -165,6 +165,14 @@ class LiveSession:
         return moved + self.robot.characteristic_length * turned < STALL_DISTANCE_M
 
     # ---- what a display shows -----------------------------------------------------------
+    def speed(self, window: float = 1.0) -> float:
+        """Planar body speed [m/s] over the last ``window`` [s] (less at the start)."""
+        if len(self._poses) < 2:
+            return 0.0
+        back = min(len(self._poses) - 1, max(1, round(window / self.scenario.control_dt)))
+        (x0, y0, _), (x1, y1, _) = self._poses[-1 - back], self._poses[-1]
+        return math.hypot(x1 - x0, y1 - y0) / (back * self.scenario.control_dt)
+
     def legs_in_world(self) -> Array:
         """(n, 4, 3) leg joint points [m] in the world: hip, knee, ankle, foot."""
         pose = self.truth.body_to_world

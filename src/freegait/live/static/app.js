@@ -116,6 +116,7 @@ function showReadouts(s) {
   const [vx, vy, wz] = s.twist;
   $("twist").textContent = `vx ${vx.toFixed(2)}  vy ${vy.toFixed(2)} m/s  wz ${wz.toFixed(2)} rad/s`;
   $("level").textContent = `${Math.round(100 * s.level)} % of the limits`;
+  $("speed").textContent = `${s.speed_mps.toFixed(3)} m/s over the last second`;
   $("distance").textContent = `${s.distance_m.toFixed(3)} m from the start`;
   $("margin").textContent = s.margin_m === null ? "no support" : `${(1000 * s.margin_m).toFixed(0)} mm`;
   $("falls").textContent = String(s.falls);
