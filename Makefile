@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: test demo lint bench results clean system-packages
+.PHONY: test demo lint typecheck bench results clean system-packages
 
 #: Debian packages some tests use (the web view in a real browser, the viewer under Xvfb).
 SYSTEM_PACKAGES := chromium xvfb
@@ -33,7 +33,10 @@ system-packages:
 	    || echo "make: apt-get install $(SYSTEM_PACKAGES) failed: the browser and Xvfb tests will be skipped"; \
 	fi
 
-test: $(STAMP) lint system-packages
+typecheck: $(STAMP)
+	$(BIN)/mypy
+
+test: $(STAMP) lint typecheck system-packages
 	MUJOCO_GL=egl $(BIN)/python -m pytest -n 2
 
 demo: $(STAMP)

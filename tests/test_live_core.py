@@ -242,13 +242,20 @@ def test_snapshot_is_json_and_shows_the_robot(scenario):
 
 def test_stall_is_reported_when_a_moving_command_does_not_move(scenario):
     session = LiveSession(scenario)
-    for _ in range(320):
+    for _ in range(420):
         session.step(DrivingCommand.stop())
     assert not session.stalled()  # standing still on a stop is no stall
-    blocked = DrivingCommand(radius=math.inf, crab=0.0, max_speed=0.0, max_yaw_rate=1e-9)
-    for _ in range(320):
-        session.step(blocked)
+    crawl = DrivingCommand(radius=math.inf, crab=0.0, max_speed=1e-4)  # 0.4 mm in 4 s
+    for _ in range(200):
+        session.step(crawl)
+    assert not session.stalled()  # the window still holds the stop
+    for _ in range(220):
+        session.step(crawl)
     assert session.stalled()
+    walk = DrivingCommand.from_twist(0.2, 0.0, 0.0)
+    for _ in range(420):
+        session.step(walk)
+    assert not session.stalled()
 
 
 def test_recorded_drive_replays_to_the_same_end_pose(scenario, tmp_path):

@@ -5,6 +5,13 @@
 
 from __future__ import annotations
 
+import os
+
+if not os.environ.get("DISPLAY"):
+    # Offscreen rendering (render_mode="rgb_array") needs EGL without a display; set before
+    # MuJoCo loads, as the command line does.
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
 import gymnasium
 
 ENV_ID = "freegait/Walk-v0"

@@ -18,9 +18,10 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from freegait.command import DrivingCommand
+from freegait.episode import EpisodeStepper
 from freegait.errors import ConfigError
 from freegait.geometry import matrix_to_rpy
-from freegait.interface import GroundTruth, Observation
+from freegait.interface import GroundTruth
 from freegait.live.commands import twist_limits
 from freegait.run import make_simulator
 from freegait.scenario import scenario_from_dict
@@ -100,8 +101,6 @@ class WalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
 
         ``options["goals"]`` overrides the goals for this episode.
         """
-        from freegait.controller import FreeGaitController
-
         super().reset(seed=seed)
         scenario = self.scenario
         if scenario.initial == "random":
@@ -113,11 +112,11 @@ class WalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             goals = [(self.goal_distance * math.cos(angle), self.goal_distance * math.sin(angle))]
         self._goals = _goal_list(goals)
         self._goal_index = 0
-        self.sim.reset(scenario.initial_feet(self.robot))
-        self.controller = FreeGaitController(self.robot, scenario.controller)
-        self.controller.reset(self.sim.observe())
+        # A fresh stepper (and controller) on the simulator built once: MuJoCo's model is
+        # compiled only in __init__.
+        self.episode = EpisodeStepper(scenario, make_simulator=lambda *_: self.sim)
         self._command = DrivingCommand.stop()
-        self._truth = self.sim.truth()
+        self._truth = self.episode.initial_truth
         self._distance = self._goal_distance()
         return self._observation(), self._info(False)
 
@@ -127,11 +126,7 @@ class WalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._command = DrivingCommand.from_twist(float(vx), float(vy), float(wz))
         fallen = False
         for _ in range(self.action_repeat):
-            sensors = self.sim.observe()
-            act = self.controller.step(Observation(sensors, self._command))
-            self.sim.apply(act)
-            self.sim.step()
-            self._truth = self.sim.truth()
+            self._truth = self.episode.step(self._command).truth
             if self._truth.fallen:
                 fallen = True
                 break

@@ -1,29 +1,32 @@
 """A live episode: the scenario's robot stepped one control tick at a time, with any command.
 
-:class:`LiveSession` runs the same sense-act cycle as ``freegait run`` (observe, look up the
-command, controller step, apply, simulator step, log the ground truth), but the command
-comes from the operator at each tick instead of a schedule. Every change of command is kept
+:class:`LiveSession` steps the same :class:`~freegait.episode.EpisodeStepper` as
+``freegait run`` and logs the same rows, but the command comes from the operator at each
+tick instead of a schedule. Every change of command is kept
 with the simulated time it took effect, so the episode can be written as a scenario that
 ``freegait run`` replays tick for tick (:mod:`freegait.live.recording`).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections import deque
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from freegait.command import CommandSchedule, DrivingCommand
+from freegait.episode import EpisodeStepper
 from freegait.geometry import invert_transform, matrix_to_rpy, transform_points
-from freegait.interface import GroundTruth, Observation
+from freegait.interface import GroundTruth
 from freegait.log import LogRecorder
-from freegait.metrics import STALL_DISTANCE_M, STALL_WINDOW_S, compute_metrics
-from freegait.run import EpisodeResult, _meta, make_simulator
+from freegait.metrics import compute_metrics
+from freegait.paths import can_move
+from freegait.progress import STALL_PROGRESS_M, STALL_WINDOW_S, commanded_progress, pose_samples
+from freegait.run import EpisodeResult, _meta, _record
 from freegait.scenario import Scenario
 from freegait.stability import convex_hull
 
@@ -50,21 +53,16 @@ class LiveSession:
 
     def __init__(self, scenario: Scenario) -> None:
         self.scenario = scenario
-        self.robot = scenario.build_robot()
-        self.terrain = scenario.build_terrain()
-        self.sim: Any = None
         self.reset()
 
     # ---- life cycle ---------------------------------------------------------------------
     def reset(self) -> None:
-        """Start over: the robot back at its initial stance, the recording emptied."""
-        from freegait.controller import FreeGaitController
-
-        self.sim = make_simulator(self.scenario, self.robot, self.terrain)
-        self.controller = FreeGaitController(self.robot, self.scenario.controller)
-        self.sim.reset(self.scenario.initial_feet(self.robot))
-        self.controller.reset(self.sim.observe())
-        self.truth0: GroundTruth = self.sim.truth()
+        """Start over: a fresh episode at the initial stance, the recording emptied."""
+        # A new stepper (not a reset of the old one), exactly as `freegait run` starts.
+        self.episode = EpisodeStepper(self.scenario)
+        self.robot, self.terrain = self.episode.robot, self.episode.terrain
+        self.sim, self.controller = self.episode.sim, self.episode.controller
+        self.truth0: GroundTruth = self.episode.initial_truth
         self.truth: GroundTruth = self.truth0
         self.stance: NDArray[np.bool_] = self.truth0.contact.copy()
         self.changes: list[CommandChange] = []
@@ -72,16 +70,15 @@ class LiveSession:
         self._was_fallen = False
         self._recorder = LogRecorder()
         self._stroke = 0.0
-        self._ticks = 0
-        self._poses: deque[tuple[float, float, float]] = deque(
-            maxlen=max(1, round(STALL_WINDOW_S / self.scenario.control_dt)) + 1
-        )
+        window = max(1, round(STALL_WINDOW_S / self.scenario.control_dt))
+        #: (x, y, yaw, command index) after each of the last ticks.
+        self._poses: deque[tuple[float, float, float, int]] = deque(maxlen=window + 1)
         self._wall_start = time.perf_counter()
 
     @property
     def ticks(self) -> int:
         """Control ticks stepped since the last reset."""
-        return self._ticks
+        return self.episode.ticks
 
     @property
     def time(self) -> float:
@@ -96,42 +93,24 @@ class LiveSession:
     # ---- stepping -----------------------------------------------------------------------
     def step(self, command: DrivingCommand) -> GroundTruth:
         """Advance one control tick under ``command``; returns the ground truth after it."""
-        sensors = self.sim.observe()
         if not self.changes or command != self.changes[-1].command:
-            # The first command always starts at t = 0, as a schedule's must.
-            t = float(sensors.time) if self.changes else 0.0
+            # Effective from this tick's sensor time (the last truth's); the first always
+            # from t = 0, as a schedule's must.
+            t = float(self.truth.time) if self.changes else 0.0
             self.changes.append(CommandChange(t, command))
-        action = self.controller.step(Observation(sensors, command))
-        self.sim.apply(action)
-        self.sim.step()
-        truth = self.sim.truth()
+        index = len(self.changes) - 1
+        tick = dataclasses.replace(self.episode.step(command), command_index=index)
         stats = self.controller.stats
         self._stroke = float(stats.stroke) if stats.stroke else self._stroke
-        rpy = matrix_to_rpy(truth.body_to_world[:3, :3])
-        self._recorder.record(
-            time=truth.time,
-            body_xyz=truth.body_to_world[:3, 3].copy(),
-            body_rpy=rpy,
-            com_xyz=truth.com_in_world,
-            feet_in_world=truth.feet_in_world,
-            contact=truth.contact,
-            stance=action.stance,
-            margin=truth.stability_margin,
-            fallen=truth.fallen,
-            violation=truth.workspace_violation,
-            command_index=len(self.changes) - 1,
-            steps=stats.steps,
-            retries=stats.retries,
-            escapes=stats.escapes,
-            escaping=stats.escaping,
-        )
+        _record(self._recorder, tick, stats)
+        truth = tick.truth
         if truth.fallen and not self._was_fallen:
             self.falls += 1
         self._was_fallen = bool(truth.fallen)
+        yaw = matrix_to_rpy(truth.body_to_world[:3, :3])[2]
         self._poses.append((float(truth.body_to_world[0, 3]), float(truth.body_to_world[1, 3]),
-                            float(rpy[2])))
-        self.truth, self.stance = truth, np.asarray(action.stance, dtype=bool)
-        self._ticks += 1
+                            float(yaw), index))
+        self.truth, self.stance = truth, np.asarray(tick.action.stance, dtype=bool)
         return truth
 
     # ---- what was done ------------------------------------------------------------------
@@ -156,13 +135,19 @@ class LiveSession:
                              terrain=self.terrain)
 
     def stalled(self) -> bool:
-        """Moving under a command that asks for motion, yet still over the last 3 s."""
-        if self.command.is_stop or len(self._poses) < self._poses.maxlen:  # type: ignore[operator]
+        """Stalled as the metrics judge it, over the last window: every tick under a command
+        that lets the body move, yet less than ``STALL_PROGRESS_M`` of progress along the
+        commands in force (:mod:`freegait.progress`)."""
+        if len(self._poses) < (self._poses.maxlen or 0):
             return False
-        (x0, y0, yaw0), (x1, y1, yaw1) = self._poses[0], self._poses[-1]
-        moved = math.hypot(x1 - x0, y1 - y0)
-        turned = abs(math.remainder(yaw1 - yaw0, 2 * math.pi))
-        return moved + self.robot.characteristic_length * turned < STALL_DISTANCE_M
+        length, speed = self.robot.characteristic_length, self.scenario.controller.speed
+        poses = np.array(self._poses)
+        used = {int(i) for i in poses[1:, 3]}
+        if not all(can_move(self.changes[i].command, length, speed) for i in used):
+            return False
+        samples = pose_samples(poses[:, :2], poses[:, 2], poses[:, 3].astype(np.int64), None)
+        twists = np.array([c.command.twist(length) for c in self.changes])
+        return float(np.sum(commanded_progress(samples, twists, length))) < STALL_PROGRESS_M
 
     # ---- what a display shows -----------------------------------------------------------
     def speed(self, window: float = 1.0) -> float:
@@ -170,7 +155,7 @@ class LiveSession:
         if len(self._poses) < 2:
             return 0.0
         back = min(len(self._poses) - 1, max(1, round(window / self.scenario.control_dt)))
-        (x0, y0, _), (x1, y1, _) = self._poses[-1 - back], self._poses[-1]
+        (x0, y0, _, _), (x1, y1, _, _) = self._poses[-1 - back], self._poses[-1]
         return math.hypot(x1 - x0, y1 - y0) / (back * self.scenario.control_dt)
 
     def legs_in_world(self) -> Array:
