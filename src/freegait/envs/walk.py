@@ -10,7 +10,7 @@ import dataclasses
 import math
 import tempfile
 from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -51,7 +51,8 @@ class WalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         render_size: ``(width, height)`` [pixels] of rendered frames, even numbers.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 10}
+    # An instance variable of gymnasium.Env, read from the class by gymnasium.make.
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}  # noqa: RUF012
 
     def __init__(self, sim: str = "kinematic", robot: str = "hexapod",
                  terrain: Mapping[str, Any] | None = None,
@@ -87,7 +88,8 @@ class WalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         limits = twist_limits(self.robot, self.scenario.controller)
         self.limits = limits
         high = np.array([limits.speed, limits.speed, limits.yaw_rate], dtype=np.float32)
-        self.action_space = spaces.Box(-high, high, dtype=np.float32)
+        self._box = spaces.Box(-high, high, dtype=np.float32)
+        self.action_space = self._box
         n = self.robot.n_legs
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(4 * n + 5,),
                                             dtype=np.float32)
@@ -96,7 +98,7 @@ class WalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
 
     # ---- Gymnasium API ------------------------------------------------------------------
     def reset(self, *, seed: int | None = None,
-              options: dict[str, Any] | None = None) -> tuple[NDArray[np.float32], dict]:
+              options: dict[str, Any] | None = None) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Put the robot at its initial stance at the origin and pick the goal(s).
 
         ``options["goals"]`` overrides the goals for this episode.
@@ -120,9 +122,9 @@ class WalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._distance = self._goal_distance()
         return self._observation(), self._info(False)
 
-    def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict]:
+    def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         vx, vy, wz = np.clip(np.asarray(action, dtype=float).reshape(3),
-                             self.action_space.low, self.action_space.high)
+                             self._box.low, self._box.high)
         self._command = DrivingCommand.from_twist(float(vx), float(vy), float(wz))
         fallen = False
         for _ in range(self.action_repeat):
@@ -164,7 +166,8 @@ class WalkEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             target.pose(self._truth)
         moving = not self._command.is_stop and self._command.radius != 0.0
         support = self._support() + np.array([0.0, 0.0, getattr(target, "lift", 0.0)])
-        return camera.render(self._command.crab if moving else None, support)
+        frame = camera.render(self._command.crab if moving else None, support)
+        return np.asarray(frame, dtype=np.uint8)
 
     def close(self) -> None:
         if self._camera is not None:

@@ -15,7 +15,8 @@ from typing import Any
 import tomlkit
 
 from freegait.command import DrivingCommand
-from freegait.run import EpisodeResult, write_outputs
+from freegait.episode_outputs import write_outputs
+from freegait.run import EpisodeResult
 from freegait.scenario import Scenario, scenario_from_dict
 
 #: The recorded scenario, among the outputs.
