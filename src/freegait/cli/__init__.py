@@ -16,7 +16,7 @@ import os
 from collections.abc import Sequence
 from types import ModuleType
 
-from freegait.cli import bench, check, demo, results, robot, robots, run, sweep
+from freegait.cli import bench, check, demo, drive, results, robot, robots, run, sweep
 from freegait.cli._common import (
     EXIT_BAD_INPUT,
     EXIT_FAILURE,
@@ -27,7 +27,7 @@ from freegait.cli._common import (
 from freegait.errors import ConfigError, FreegaitError
 
 #: The subcommand modules, in help order; a new command is one module and one name here.
-COMMANDS: tuple[ModuleType, ...] = (run, demo, check, robots, robot, sweep, bench, results)
+COMMANDS: tuple[ModuleType, ...] = (run, demo, drive, check, robots, robot, sweep, bench, results)
 
 
 def parser() -> argparse.ArgumentParser:
