@@ -102,7 +102,7 @@ class LiveSession:
         tick = dataclasses.replace(self.episode.step(command), command_index=index)
         stats = self.controller.stats
         self._stroke = float(stats.stroke) if stats.stroke else self._stroke
-        _record(self._recorder, tick, stats)
+        _record(self._recorder, tick, stats, self.episode)
         truth = tick.truth
         if truth.fallen and not self._was_fallen:
             self.falls += 1
