@@ -149,7 +149,7 @@ def timed_episode(sim_kind: str, duration: float, seed: int = 0) -> TickTimes:
     for k in range(n):
         clock.tick = k
         tick = episode.step(clock=clock)
-        _record(recorder, tick, episode.controller.stats)
+        _record(recorder, tick, episode.controller.stats, episode)
         clock("log")
         if controls is not None:
             controls[k] = ctrl
