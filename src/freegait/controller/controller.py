@@ -325,7 +325,7 @@ class FreeGaitController:
                 self._abort(leg)
         recovery = self._deadlock.judge_progress(
             t, moving=plan.moving, new_command=self._new_command, steps=self._steps,
-            odometry=self._odometry,
+            odometry=self._odometry, rate=plan.rate,
         )
         self._new_command = False
         if recovery is None:

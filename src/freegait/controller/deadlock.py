@@ -26,6 +26,8 @@ from freegait.controller.odometry import Odometry
 
 Array = NDArray[np.float64]
 
+#: A slow command's deadlock threshold is this share of the progress it asks for.
+SLOW_COMMAND_SHARE = 0.5
 #: Windows of stepping without progress, counted in ``progress_window``s, that are a deadlock.
 STEPPING_WINDOWS = 2.0
 
@@ -108,17 +110,29 @@ class DeadlockMonitor:
             self.escape(t)
 
     def judge_progress(
-        self, t: float, *, moving: bool, new_command: bool, steps: int, odometry: Odometry
+        self,
+        t: float,
+        *,
+        moving: bool,
+        new_command: bool,
+        steps: int,
+        odometry: Odometry,
+        rate: float = np.inf,
     ) -> Recovery | None:
-        """The deadlock-by-progress rule; returns the recovery to perform now, if any."""
+        """The deadlock-by-progress rule; returns the recovery to perform now, if any.
+
+        ``rate`` [m/s] is the command's progress rate limit: a command that asks for less
+        than the threshold in a window is judged against half of what it asks for.
+        """
         cfg = self._config
+        threshold = min(cfg.progress_threshold, SLOW_COMMAND_SHARE * rate * cfg.progress_window)
         if not moving or new_command or self._window_start is None:
             self._restart(t, steps, odometry, stepping_too=True)
             if not moving or new_command:
                 self._level = 0
             return None
         progress = odometry.progress(self._window_pose, self._length)
-        if progress >= cfg.progress_threshold:
+        if progress >= threshold:
             self._restart(t, steps, odometry, stepping_too=True)
             self._level = 0
             return None
@@ -127,7 +141,7 @@ class DeadlockMonitor:
         assert self._stepping_start is not None
         stepping_stall = (
             t - self._stepping_start >= STEPPING_WINDOWS * cfg.progress_window
-            and odometry.progress(self._stepping_pose, self._length) < cfg.progress_threshold
+            and odometry.progress(self._stepping_pose, self._length) < threshold
         )
         if t - self._window_start < cfg.progress_window and not stepping_stall:
             return None
