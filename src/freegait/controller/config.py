@@ -20,9 +20,11 @@ class ControllerConfig:
         balance: ``"trajectory"`` (4 DOF, paper eq. 7: x-y motion stays on the commanded arc)
             or ``"free"`` (6 DOF, paper eq. 5).
         gait: ``"free"`` (the paper's step rule) or a fixed-phase baseline: ``"tripod"``,
-            ``"ripple"``, ``"wave"``.
-        duty_factor: support share of the cycle for ``gait = "wave"``, in [0.5, 1)
-            (``None``: one leg at a time, ``1 - 1/n``).
+            ``"ripple"``, ``"wave"``, or their adaptive variants ``"tripod_adaptive"``,
+            ``"ripple_adaptive"``, ``"wave_adaptive"`` (a lift waits for touch-down of the
+            legs the pattern has on the ground, and for the stability margin).
+        duty_factor: support share of the cycle for ``gait = "wave"`` or ``"wave_adaptive"``,
+            in [0.75, 1) (``None``: ``max(1 - 1/n, 5/6)``).
         swing_time: duration [s] of a nominal swing (lift, transfer, lower to the reference height).
         step_height: foot lift [m] above the higher of lift-off point and reference height.
         stroke_fraction: share of the largest workspace-fitted stroke gamma that is used, in (0, 1].

@@ -227,7 +227,10 @@ class FreeGaitController:
         worth = distance >= step_threshold(self.config, plan, self._ws)
         rule = self._step_rule
         if isinstance(rule, PeriodicStepRule):
-            lifted = rule.decide(t, legs, lags, worth)
+            lifted = rule.decide(
+                t, legs, lags, worth, required_margin=self.config.min_margin,
+                margin_of=lambda s: static_margin(com, legs.feet[s & legs.bearing], gravity),
+            )
         else:
 
             def margin_of(support: NDArray[np.bool_]) -> float:
