@@ -59,9 +59,8 @@ def run_and_report(scenario: Any, out: str, *, video: bool, quiet: bool, source:
     """Run ``scenario`` into ``out``, add the report, print the summary unless ``quiet``.
 
     ``out`` is checked first (a file, an unwritable place or a pseudo file system is refused
-    before simulating). Ctrl-C: an episode that comes back flagged ``interrupted`` keeps its
-    outputs (``"interrupted": true`` in metrics.json) and exits 130; one that raises
-    writes nothing.
+    before simulating). Ctrl-C stops the episode and writes what was simulated, with
+    ``"interrupted": true`` in metrics.json (exit 130); before the first tick, nothing.
     """
     from freegait.report import REPORT_NAME, write_report
     from freegait.run import run_episode
@@ -69,7 +68,7 @@ def run_and_report(scenario: Any, out: str, *, video: bool, quiet: bool, source:
     check_output_dir(out)
     try:
         result = run_episode(scenario, progress=False if quiet else None, out_dir=out,
-                             video=video)
+                             video=video, interruptible=True)
     except KeyboardInterrupt:
         error("interrupted; no outputs were written")
         return EXIT_INTERRUPTED
@@ -78,7 +77,7 @@ def run_and_report(scenario: Any, out: str, *, video: bool, quiet: bool, source:
         if video and (Path(out) / extra).is_file():
             files[extra] = Path(out) / extra
     files[REPORT_NAME] = write_report(result, out)
-    interrupted = bool(getattr(result, "interrupted", False))
+    interrupted = bool(result.metrics.get("interrupted", False))
     if not quiet:
         print(format_summary(result, source, files))
     if interrupted:
