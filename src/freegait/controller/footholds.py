@@ -114,11 +114,6 @@ class FootholdSearch:
         far = near > PREFERRED_CLEARANCE_SHARE * clearance
         return np.concatenate([pts[ok & far], pts[ok & ~far]])
 
-    def reachable(self, leg: int, point: Array) -> bool:
-        """Whether ``point`` is a foothold inside the leg's workspace."""
-        centre = self._ws.centre[leg]
-        return bool(np.hypot(*(point[:2] - centre[:2])) <= self._ws.radius[leg] - INSIDE_WALL_M)
-
     def over_budget(self, swing: Swing) -> bool:
         """The swing has used up its time or its refusals."""
         cfg = self._config
