@@ -180,7 +180,7 @@ def test_no_deadlock_while_steps_complete_and_the_body_progresses() -> None:
 
 
 def test_a_lost_foothold_outranks_a_neighbours_failing_swing() -> None:
-    reflex = LostFootholdReflex(CFG, ROBOT.neighbours)
+    reflex = LostFootholdReflex(CFG, ROBOT.neighbours, np.full(ROBOT.n_legs, -1.0))
     legs = Legs(ROBOT.references_in_body.copy())
     search = _search()
     leg, neighbour = 1, int(ROBOT.neighbours[1][0])
@@ -192,13 +192,13 @@ def test_a_lost_foothold_outranks_a_neighbours_failing_swing() -> None:
     aborted: list[int] = []
     lifted: list[int] = []
     for k in range(40):
-        reflex.update(0.01 * k, legs, contact, lifted.append, aborted.append)
+        reflex.update(0.01 * k, 0.01, legs, contact, lifted.append, aborted.append)
     assert aborted and aborted[0] == neighbour
     assert not lifted  # the neighbour is still in the air: the lost leg waits for it
     # Once the neighbour has landed, the lost leg re-steps.
     del legs.swings[neighbour]
     legs.stance[neighbour] = True
-    reflex.update(0.5, legs, contact, lifted.append, aborted.append)
+    reflex.update(0.5, 0.01, legs, contact, lifted.append, aborted.append)
     assert lifted == [leg]
 
 

@@ -59,6 +59,8 @@ class ControllerConfig:
         swing_budget_refusals: a swing refused this many times is aborted likewise.
         catch_refractory_time: after the catch reflex fired, it rests this long [s].
         catch_budget: times the catch reflex may lower one swing.
+        press_depth: a supporting foot whose contact is off is pushed down by up to this
+            much [m] over ``contact_loss_time`` to find the ground again (0: never).
         contact_off_time: a foot's contact counts as lost only once its sensor has been off
             this long [s] (hysteresis against touch-down bounces and flicker).
         progress_window: a deadlock is this long [s] a window with no completed step and
@@ -90,6 +92,7 @@ class ControllerConfig:
     search_rings: int = 10
     hole_clearance: float = 0.02
     contact_loss_time: float = 0.3
+    press_depth: float = 0.03
     catch_time: float = 0.02
     tip_rate: float = 0.3
     deadlock_time: float = 0.5
@@ -131,7 +134,8 @@ class ControllerConfig:
                 or not math.isfinite(value)
             ):
                 raise ConfigError(name, f"must be a finite number, got {value!r}")
-            if f.name in ("duty_delay", "min_step", "lag_tolerance", "contact_off_time"):
+            if f.name in ("duty_delay", "min_step", "lag_tolerance", "contact_off_time",
+                          "press_depth"):
                 if value < 0:
                     raise ConfigError(name, f"must be >= 0, got {value!r}")
             elif f.name == "stroke_fraction":

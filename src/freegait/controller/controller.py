@@ -138,7 +138,7 @@ class FreeGaitController:
             )
         )
         self._body = BodyMotion(cfg, refs, self._ws, self._length)
-        self._lost = LostFootholdReflex(cfg, robot.neighbours)
+        self._lost = LostFootholdReflex(cfg, robot.neighbours, self._limits.bottom_z)
         self._catch = CatchReflex(cfg)
         self._deadlock = DeadlockMonitor(cfg, self._length)
         self._contacts = ContactFilter(robot.n_legs, cfg.contact_off_time)
@@ -207,7 +207,7 @@ class FreeGaitController:
         gravity = gravity_in_body(sensors.roll, sensors.pitch)
         contact = self._contacts.update(t, obs.contact)
         touched = self._touchdowns(obs)
-        self._lost.update(t, legs, contact, self._restep, self._abort)
+        self._lost.update(t, dt, legs, contact, self._restep, self._abort)
         com = self._com()
         attitude = np.array([sensors.roll, sensors.pitch])
         tilt = self._body.commanded_tilt

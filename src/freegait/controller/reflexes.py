@@ -29,7 +29,11 @@ FAILING_SWINGS = 2.0
 class LostFootholdReflex:
     """A supporting leg whose contact has been off for ``contact_loss_time`` steps again.
 
-    Short dropouts of the sensor are ignored. The leg re-steps (counted as a retry) when more
+    Short dropouts of the sensor are ignored. While the sensor is off the foot is pushed
+    down (body -z) at ``press_depth / contact_loss_time``, by at most ``press_depth`` in
+    one support phase and never below the workspace's bottom: a position-controlled foot
+    that the body's motion unloaded, or that slid a little, finds the ground again instead
+    of being lifted; one that finds nothing within ``press_depth`` has lost its foothold. The leg re-steps (counted as a retry) when more
     than three feet support and its ring neighbours support. A lost foothold outranks a
     neighbour's failing swing (refused twice, or in the air for two nominal swings): that
     swing is aborted to its lift-off point so that the lost leg's turn comes.
@@ -38,15 +42,29 @@ class LostFootholdReflex:
         resteps: re-steps since reset.
     """
 
-    def __init__(self, config: ControllerConfig, neighbours: NDArray[np.int64]) -> None:
+    def __init__(
+        self, config: ControllerConfig, neighbours: NDArray[np.int64], bottom_z: Array
+    ) -> None:
         self._config = config
         self._neighbours = neighbours
+        self._bottom_z = bottom_z
         self._lost_since: list[float | None] = [None] * len(neighbours)
+        self._pressed = np.zeros(len(neighbours))
         self.resteps = 0
 
     def reset(self) -> None:
         self._lost_since = [None] * len(self._neighbours)
+        self._pressed[:] = 0.0
         self.resteps = 0
+
+    def _press(self, leg: int, legs: Legs, dt: float) -> None:
+        """Push an unfelt supporting foot down toward the ground it lost."""
+        cfg = self._config
+        room = min(cfg.press_depth - self._pressed[leg], legs.feet[leg, 2] - self._bottom_z[leg])
+        step = min(cfg.press_depth / cfg.contact_loss_time * dt, room)
+        if step > 0.0:
+            legs.feet[leg, 2] -= step
+            self._pressed[leg] += step
 
     def _failing(self, age: float, refusals: int) -> bool:
         """A swing that has been refused twice or lasted two nominal swings is failing."""
@@ -63,18 +81,24 @@ class LostFootholdReflex:
     def update(
         self,
         t: float,
+        dt: float,
         legs: Legs,
         contact: NDArray[np.bool_],
         lift: Callable[[int], None],
         abort: Callable[[int], None],
     ) -> None:
-        """Re-step lost footholds through ``lift`` (aborting failing neighbours' swings
-        through ``abort``); then judge ``legs.sensed`` and ``legs.bearing``."""
+        """Press unfelt supporting feet down; re-step lost footholds through ``lift``
+        (aborting failing neighbours' swings through ``abort``); then judge
+        ``legs.sensed`` and ``legs.bearing``."""
         for leg in range(legs.n):
+            if not legs.stance[leg]:
+                self._pressed[leg] = 0.0
             if not legs.stance[leg] or contact[leg]:
                 self._lost_since[leg] = None
-            elif self._lost_since[leg] is None:
+                continue
+            if self._lost_since[leg] is None:
                 self._lost_since[leg] = t
+            self._press(leg, legs, dt)
         for leg in self.lost(t):
             if not legs.stance[leg] or legs.stance.sum() <= MIN_SUPPORT:
                 continue
