@@ -40,7 +40,7 @@ def test_a_refused_spot_is_never_tried_again_within_the_clearance() -> None:
     swing = _swing(search)
     for _ in range(5):
         swing.foot[:2] = swing.target[:2]  # the foot went down on its target and was refused
-        search.refuse(0, swing)
+        search.refuse(0, swing, swing.foot)
         refused = np.array(swing.refused_xy)
         left = swing.candidates[:, :2]
         dx = left[:, None, 0] - refused[None, :, 0]
@@ -56,7 +56,7 @@ def test_refused_spots_stay_on_the_ground_while_the_body_moves() -> None:
     swing = _swing(search)
     swing.foot[:2] = swing.target[:2]
     spot_in_body = swing.foot[:2].copy()
-    search.refuse(0, swing)
+    search.refuse(0, swing, swing.foot)
     # The body advances 5 cm and turns 0.1 rad: the spot, fixed on the ground, moves in the
     # body frame by the inverse motion.
     feet_transform = np.eye(4)
@@ -73,7 +73,7 @@ def test_a_swing_over_its_refusal_budget_goes_back_to_its_liftoff_point() -> Non
     swing = _swing(search)
     for _ in range(CFG.swing_budget_refusals):
         swing.foot[:2] = swing.target[:2]
-        search.refuse(0, swing)
+        search.refuse(0, swing, swing.foot)
     assert swing.aborting and search.aborts == 1
     assert len(swing.candidates) == 0
     np.testing.assert_array_equal(swing.target, swing.liftoff)
@@ -129,7 +129,7 @@ def test_catch_reflex_lowers_onto_a_spot_not_refused() -> None:
     search = _search()
     swing = _swing(search)
     swing.foot[:2] = swing.target[:2]
-    search.refuse(0, swing)  # refused here; the foot is now right above the refused spot
+    search.refuse(0, swing, swing.foot)  # refused here; the foot is now right above the refused spot
     search.catch_target(0, swing)
     refused = np.array(swing.refused_xy[0])
     assert swing.phase is SwingPhase.LOWER

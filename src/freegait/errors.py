@@ -19,6 +19,10 @@ class ConfigError(FreegaitError, ValueError):
         self.message = message
         super().__init__(f"{field}: {message}")
 
+    def __reduce__(self) -> tuple[type[ConfigError], tuple[str, str]]:
+        # Rebuilt from its two fields, so it crosses process boundaries (sweep workers).
+        return (type(self), (self.field, self.message))
+
 
 class RobotModelError(ConfigError):
     """A robot description that describes an impossible robot."""

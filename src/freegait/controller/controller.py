@@ -228,7 +228,7 @@ class FreeGaitController:
         self._recover(t, plan)
         if self._deadlock.escapes != escapes:
             self._event(-1, "escape")
-        self._advance_swings(dt, body.transform)
+        self._advance_swings(dt, body.transform, obs.feet_in_body)
         joints, reachable = self.robot.ik(legs.feet)
         return Action(
             feet_in_body=legs.feet.copy(),
@@ -352,11 +352,11 @@ class FreeGaitController:
         measured = yaw_rate * dt if self.config.use_gyro and yaw_rate is not None else None
         self._odometry.move(transform, measured)
 
-    def _advance_swings(self, dt: float, transform: Array) -> None:
+    def _advance_swings(self, dt: float, transform: Array, sensed_feet: Array) -> None:
         legs = self._legs
         for leg, swing in list(legs.swings.items()):
             swing.move_with_body(transform)
             if advance(swing, leg, dt, self._limits):
-                self._footholds.refuse(leg, swing)
+                self._footholds.refuse(leg, swing, sensed_feet[leg])
                 self._event(leg, "refusal")
             legs.feet[leg] = swing.foot

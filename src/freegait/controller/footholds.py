@@ -22,8 +22,9 @@ from freegait.robot.workspace import CylinderWorkspaces
 
 Array = NDArray[np.float64]
 
-#: A retry out of a hole lifts this share of the step height above the surrounding ground.
-RETRY_LIFT_SHARE = 0.5
+#: A retry out of a hole lifts this share of the step height above the surrounding ground
+#: (all of it: on rough ground a lower hop drags the foot against the hole's rim).
+RETRY_LIFT_SHARE = 1.0
 #: A swing already lowering is restarted on a new command when its target moved by more than
 #: this share of the search pattern's ring spacing.
 RETARGET_SHARE = 0.5
@@ -129,11 +130,16 @@ class FootholdSearch:
         if swing.phase is SwingPhase.LOWER:
             swing.restart(retry=True)
 
-    def refuse(self, leg: int, swing: Swing) -> None:
-        """No ground under the foot: remember the spot and try the next foothold."""
+    def refuse(self, leg: int, swing: Swing, sensed_foot: Array) -> None:
+        """No ground under the foot: remember the spot and try the next foothold.
+
+        The spot is where the foot was sensed (``sensed_foot``, body frame [m]), not where it
+        was sent: a foot held back by a hole's wall must not mark the solid ground it was
+        sent to as refused.
+        """
         self.retries += 1
         swing.retries += 1
-        spot = self._odometry.body_to_odometry_xy(swing.foot[None, :2])[0]
+        spot = self._odometry.body_to_odometry_xy(np.asarray(sensed_foot)[None, :2])[0]
         swing.refused_xy.append((float(spot[0]), float(spot[1])))
         del swing.refused_xy[:-MAX_REFUSED]
         if swing.aborting:

@@ -21,6 +21,10 @@ from freegait.geometry import transform_points
 Array = NDArray[np.float64]
 
 
+#: A swinging foot this far [m] below both its lift-off point and its target is in a hole.
+HOLE_DEPTH_M = 0.01
+
+
 class SwingPhase(Enum):
     LIFT = "lift"
     TRANSFER = "transfer"
@@ -104,9 +108,22 @@ class Swing:
 
         It is fixed on the ground, so in the body frame it moves like the supporting feet.
         The foot itself, the intended AEP and the candidates are body-frame targets; refused
-        spots are kept in the odometry frame and need no update.
+        spots are kept in the odometry frame and need no update. A foot that has gone down
+        into a hole (below both its lift-off point and its target by ``HOLE_DEPTH_M``) is
+        held where it is on the ground while it is lowered or lifted out, so the body's
+        motion does not drag it against the hole's wall.
         """
         self.liftoff = transform_points(feet_transform, self.liftoff)
+        if self.in_hole():
+            self.foot[:2] = transform_points(feet_transform, self.foot)[:2]
+
+    def in_hole(self) -> bool:
+        """The foot is below any ground it expected, going down or climbing out."""
+        vertical = self.phase is SwingPhase.LOWER or (
+            self.phase is SwingPhase.LIFT and self.retrying
+        )
+        floor = min(float(self.liftoff[2]), float(self.target[2])) - HOLE_DEPTH_M
+        return vertical and float(self.foot[2]) < floor
 
 
 @dataclass(frozen=True)
@@ -164,7 +181,7 @@ def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
     moves = (
         swing.phase is not SwingPhase.LIFT if swing.retrying else swing.elapsed > limits.xy_start
     )
-    if moves:
+    if moves and not swing.in_hole():
         delta = swing.target[:2] - foot[:2]
         dist = float(np.hypot(*delta))
         time_left = limits.xy_end - swing.elapsed + dt
