@@ -207,8 +207,15 @@ class FreeGaitController:
         gravity = gravity_in_body(sensors.roll, sensors.pitch)
         contact = self._contacts.update(t, obs.contact)
         touched = self._touchdowns(obs)
-        self._lost.update(t, dt, legs, contact, self._restep, self._abort)
         com = self._com()
+
+        def stable_without(leg: int) -> bool:
+            # A re-step, like any lift, leaves feet known to bear around the centre of mass.
+            support = legs.stance & legs.sensed
+            support[leg] = False
+            return static_margin(com, legs.feet[support], gravity) >= self.config.min_margin
+
+        self._lost.update(t, dt, legs, contact, self._restep, self._abort, stable_without)
         attitude = np.array([sensors.roll, sensors.pitch])
         tilt = self._body.commanded_tilt
         for leg in self._catch.update(t, dt, attitude, tilt, legs, com, gravity):

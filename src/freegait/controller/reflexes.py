@@ -86,10 +86,12 @@ class LostFootholdReflex:
         contact: NDArray[np.bool_],
         lift: Callable[[int], None],
         abort: Callable[[int], None],
+        stable_without: Callable[[int], bool] = lambda leg: True,
     ) -> None:
         """Press unfelt supporting feet down; re-step lost footholds through ``lift``
-        (aborting failing neighbours' swings through ``abort``); then judge
-        ``legs.sensed`` and ``legs.bearing``."""
+        (aborting failing neighbours' swings through ``abort``) when the robot stays
+        stable without them (``stable_without``); then judge ``legs.sensed`` and
+        ``legs.bearing``."""
         for leg in range(legs.n):
             if not legs.stance[leg]:
                 self._pressed[leg] = 0.0
@@ -103,6 +105,8 @@ class LostFootholdReflex:
             if not legs.stance[leg] or legs.stance.sum() <= MIN_SUPPORT:
                 continue
             if legs.stance[self._neighbours[leg]].all():
+                if not stable_without(leg):
+                    continue
                 lift(leg)
                 self.resteps += 1
                 self._lost_since[leg] = None
