@@ -59,6 +59,8 @@ class ControllerConfig:
         swing_budget_refusals: a swing refused this many times is aborted likewise.
         catch_refractory_time: after the catch reflex fired, it rests this long [s].
         catch_budget: times the catch reflex may lower one swing.
+        hole_memory: how many spots where a foot found no ground are remembered (odometry
+            frame) and avoided by every later swing (0: each swing knows only its own).
         press_depth: a supporting foot whose contact is off is pushed down by up to this
             much [m] over ``contact_loss_time`` to find the ground again (0: never).
         contact_off_time: a foot's contact counts as lost only once its sensor has been off
@@ -93,6 +95,7 @@ class ControllerConfig:
     hole_clearance: float = 0.02
     contact_loss_time: float = 0.3
     press_depth: float = 0.03
+    hole_memory: int = 32
     catch_time: float = 0.02
     tip_rate: float = 0.3
     deadlock_time: float = 0.5
@@ -123,6 +126,10 @@ class ControllerConfig:
             if f.name in ("search_rings", "swing_budget_refusals", "catch_budget"):
                 if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                     raise ConfigError(name, f"must be an integer >= 1, got {value!r}")
+                continue
+            if f.name == "hole_memory":
+                if not isinstance(value, int) or isinstance(value, bool) or value < 0:
+                    raise ConfigError(name, f"must be an integer >= 0, got {value!r}")
                 continue
             if f.name == "use_gyro":
                 if not isinstance(value, bool):

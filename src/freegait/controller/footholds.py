@@ -11,6 +11,8 @@ aborted and the foot goes back to its lift-off point, the one foothold known to 
 
 from __future__ import annotations
 
+from collections import deque
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -59,10 +61,15 @@ class FootholdSearch:
         self._spacing = config.search_radius / config.search_rings
         self.retries = 0
         self.aborts = 0
+        #: Spots (x, y) [m] in the odometry frame where any foot found no ground, newest
+        #: last: offered to every later swing, so the legs that follow over the same ground
+        #: do not probe the same holes.
+        self.felt_holes: deque[tuple[float, float]] = deque(maxlen=max(config.hole_memory, 1))
 
     def reset(self) -> None:
         self.retries = 0
         self.aborts = 0
+        self.felt_holes.clear()
 
     def start_swing(self, leg: int, foot: Array, intended: Array) -> Swing:
         """A new swing of ``leg`` from ``foot`` toward ``intended`` (body frame [m])."""
@@ -90,8 +97,18 @@ class FootholdSearch:
             swing.restart()
 
     def candidates(self, leg: int, intended: Array, refused_xy: list[tuple[float, float]]) -> Array:
-        """Footholds around the intended AEP, nearest first, inside the workspace, clear of
-        every refused spot by ``hole_clearance``."""
+        """Footholds around the intended AEP, nearest first, inside the workspace, clear by
+        ``hole_clearance`` of every spot this swing refused and of the holes the feet felt
+        before (when that leaves any candidate)."""
+        if self._config.hole_memory and self.felt_holes:
+            known = self._candidates(leg, intended, [*refused_xy, *self.felt_holes])
+            if len(known):
+                return known
+        return self._candidates(leg, intended, refused_xy)
+
+    def _candidates(
+        self, leg: int, intended: Array, refused_xy: list[tuple[float, float]]
+    ) -> Array:
         pts = np.empty((len(self._pattern), 3))
         pts[:, :2] = intended[:2] + self._pattern
         pts[:, 2] = intended[2]
@@ -142,6 +159,8 @@ class FootholdSearch:
         spot = self._odometry.body_to_odometry_xy(np.asarray(sensed_foot)[None, :2])[0]
         swing.refused_xy.append((float(spot[0]), float(spot[1])))
         del swing.refused_xy[:-MAX_REFUSED]
+        if self._config.hole_memory:
+            self.felt_holes.append(swing.refused_xy[-1])
         if swing.aborting:
             # Even the lift-off point was refused (the ground changed): search anew, with
             # what this swing has learnt, and a fresh budget.
