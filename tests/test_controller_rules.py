@@ -244,3 +244,133 @@ def test_path_return_turns_the_body_back_to_the_paths_heading() -> None:
     assert yaw > 0.0
     assert abs(yaw) <= 0.5 * CFG.yaw_rate * 0.01 + 1e-15
     np.testing.assert_allclose(shift, 0.0, atol=1e-12)
+
+
+def test_an_unfelt_supporting_foot_is_pressed_down_by_at_most_press_depth() -> None:
+    reflex = LostFootholdReflex(CFG, ROBOT.neighbours, np.full(ROBOT.n_legs, -1.0))
+    legs = Legs(ROBOT.references_in_body.copy())
+    start = legs.feet.copy()
+    contact = np.ones(ROBOT.n_legs, dtype=bool)
+    contact[2] = False
+    dt = 0.01
+    steps = int(round(0.5 * CFG.contact_loss_time / dt))
+    for k in range(steps):  # half the loss time: half the press depth
+        reflex.update(k * dt, dt, legs, contact, lambda leg: None, lambda leg: None)
+    np.testing.assert_allclose(start[2, 2] - legs.feet[2, 2], 0.5 * CFG.press_depth, atol=1e-12)
+    others = np.arange(ROBOT.n_legs) != 2
+    np.testing.assert_array_equal(legs.feet[others], start[others])  # felt feet stay
+    for k in range(steps, 10 * steps):  # long after: never deeper than press_depth
+        reflex.update(k * dt, dt, legs, contact, lambda leg: None, lambda leg: None)
+    np.testing.assert_allclose(start[2, 2] - legs.feet[2, 2], CFG.press_depth, atol=1e-12)
+
+
+def test_a_lost_foothold_is_not_re_stepped_when_the_body_would_tip() -> None:
+    reflex = LostFootholdReflex(CFG, ROBOT.neighbours, np.full(ROBOT.n_legs, -1.0))
+    legs = Legs(ROBOT.references_in_body.copy())
+    contact = np.ones(ROBOT.n_legs, dtype=bool)
+    contact[0] = False
+    lifted: list[int] = []
+    for k in range(60):
+        reflex.update(0.01 * k, 0.01, legs, contact, lifted.append, lambda leg: None,
+                      stable_without=lambda leg: False)
+    assert not lifted
+    reflex.update(0.6, 0.01, legs, contact, lifted.append, lambda leg: None,
+                  stable_without=lambda leg: True)
+    assert lifted == [0]
+
+
+def test_holes_felt_by_one_leg_are_avoided_by_the_next_swing() -> None:
+    search = _search()
+    first = _swing(search)
+    first.foot[:2] = first.target[:2]
+    hole = first.foot[:2].copy()
+    search.refuse(0, first, first.foot)
+    later = _swing(search)  # a new swing toward the same ground
+    gaps = np.hypot(*(later.candidates[:, :2] - hole).T)
+    assert np.all(gaps > CFG.hole_clearance)
+    forgetful = FootholdSearch(
+        ControllerConfig(hole_memory=0), ROBOT.references_in_body, ROBOT.workspaces,
+        ROBOT.workspaces.centre[:, 2] + ROBOT.workspaces.z_above, Odometry(),
+    )
+    swing = _swing(forgetful)
+    swing.foot[:2] = swing.target[:2]
+    forgetful.refuse(0, swing, swing.foot)
+    np.testing.assert_allclose(_swing(forgetful).target[:2], hole, atol=1e-12)
+
+
+def test_a_refused_spot_is_where_the_foot_was_felt_not_where_it_was_sent() -> None:
+    search = _search()
+    swing = _swing(search)
+    sent = swing.target.copy()
+    held_back = sent + np.array([-0.03, 0.0, 0.0])  # a hole's wall stopped it short
+    search.refuse(0, swing, held_back)
+    np.testing.assert_allclose(swing.refused_xy[0], held_back[:2], atol=1e-12)
+    # The solid spot it was sent to is still a candidate.
+    assert np.min(np.hypot(*(swing.candidates[:, :2] - sent[:2]).T)) < 1e-12
+
+
+def _lowering_controller() -> tuple[FreeGaitController, Observation]:
+    ctrl = FreeGaitController(ROBOT, CFG)
+    feet = ROBOT.references_in_body.copy()
+    sensors = Sensors(time=0.0, feet_in_body=feet, contact=np.ones(ROBOT.n_legs, dtype=bool),
+                      roll=0.0, pitch=0.0)
+    ctrl.reset(sensors)
+    obs = Observation(sensors=sensors, command=DrivingCommand())
+    ctrl.step(obs)
+    return ctrl, obs
+
+
+def test_a_touch_down_is_confirmed_only_after_the_contact_held() -> None:
+    from freegait.controller.swing import CONFIRM_TIME_S, PRELOAD_M
+
+    search = _search()
+    legs = Legs(ROBOT.references_in_body.copy())
+    ctrl, _ = _lowering_controller()
+    ctrl._legs = legs  # a constructed situation: leg 0 lowering onto ground at its reference
+    swing = _swing(search)
+    swing.set_phase(SwingPhase.LOWER)
+    legs.swings[0] = swing
+    legs.stance[0] = False
+    feet = legs.feet.copy()
+    contact = np.ones(ROBOT.n_legs, dtype=bool)
+    obs = Observation(Sensors(time=0.0, feet_in_body=feet, contact=contact, roll=0.0, pitch=0.0),
+                      DrivingCommand())
+    dt = 0.01
+    confirmed_at = None
+    for k in range(20):
+        if ctrl._touchdowns(obs, contact, dt if k else 0.0):
+            confirmed_at = k * dt
+            break
+    assert confirmed_at is not None
+    assert abs(confirmed_at - CONFIRM_TIME_S) < dt / 2
+    # A foot that sinks more than the limit while touching is lowered on, not accepted.
+    ctrl._legs = legs = Legs(ROBOT.references_in_body.copy())
+    swing = _swing(search)
+    swing.set_phase(SwingPhase.LOWER)
+    legs.swings[0], legs.stance[0] = swing, False
+    sinking = feet.copy()
+    for k in range(20):
+        sinking[0, 2] = feet[0, 2] - 0.004 * k  # sliding into a hole
+        obs = Observation(Sensors(time=k * dt, feet_in_body=sinking.copy(), contact=contact,
+                                      roll=0.0, pitch=0.0),
+                          DrivingCommand())
+        assert not ctrl._touchdowns(obs, contact, dt if k else 0.0)
+    assert 0 in legs.swings and PRELOAD_M > 0
+
+
+def test_a_foot_in_a_hole_stays_put_on_the_ground_while_the_body_moves() -> None:
+    search = _search()
+    swing = _swing(search)
+    swing.set_phase(SwingPhase.LOWER)
+    swing.foot[2] = swing.liftoff[2] - 0.05  # deep below the ground it left
+    before = swing.foot.copy()
+    step = np.eye(4)
+    step[0, 3] = -0.01  # the body advanced 1 cm: ground points move back in the body frame
+    swing.move_with_body(step)
+    np.testing.assert_allclose(swing.foot[:2], before[:2] + [-0.01, 0.0], atol=1e-12)
+    # Above the ground, a lowering foot is a body-frame target and does not move.
+    swing.foot[:] = before
+    swing.foot[2] = swing.liftoff[2] + 0.02
+    kept = swing.foot.copy()
+    swing.move_with_body(step)
+    np.testing.assert_array_equal(swing.foot, kept)
