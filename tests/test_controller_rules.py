@@ -129,7 +129,7 @@ def test_catch_reflex_lowers_onto_a_spot_not_refused() -> None:
     search = _search()
     swing = _swing(search)
     swing.foot[:2] = swing.target[:2]
-    search.refuse(0, swing, swing.foot)  # refused here; the foot is now right above the refused spot
+    search.refuse(0, swing, swing.foot)  # refused here; the foot is right above the spot
     search.catch_target(0, swing)
     refused = np.array(swing.refused_xy[0])
     assert swing.phase is SwingPhase.LOWER
@@ -253,7 +253,7 @@ def test_an_unfelt_supporting_foot_is_pressed_down_by_at_most_press_depth() -> N
     contact = np.ones(ROBOT.n_legs, dtype=bool)
     contact[2] = False
     dt = 0.01
-    steps = int(round(0.5 * CFG.contact_loss_time / dt))
+    steps = round(0.5 * CFG.contact_loss_time / dt)
     for k in range(steps):  # half the loss time: half the press depth
         reflex.update(k * dt, dt, legs, contact, lambda leg: None, lambda leg: None)
     np.testing.assert_allclose(start[2, 2] - legs.feet[2, 2], 0.5 * CFG.press_depth, atol=1e-12)
@@ -367,7 +367,7 @@ def test_a_foot_in_a_hole_stays_put_on_the_ground_while_the_body_moves() -> None
     step = np.eye(4)
     step[0, 3] = -0.01  # the body advanced 1 cm: ground points move back in the body frame
     swing.move_with_body(step)
-    np.testing.assert_allclose(swing.foot[:2], before[:2] + [-0.01, 0.0], atol=1e-12)
+    np.testing.assert_allclose(swing.foot[:2], before[:2] + np.array([-0.01, 0.0]), atol=1e-12)
     # Above the ground, a lowering foot is a body-frame target and does not move.
     swing.foot[:] = before
     swing.foot[2] = swing.liftoff[2] + 0.02

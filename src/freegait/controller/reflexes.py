@@ -33,8 +33,9 @@ class LostFootholdReflex:
     down (body -z) at ``press_depth / contact_loss_time``, by at most ``press_depth`` in
     one support phase and never below the workspace's bottom: a position-controlled foot
     that the body's motion unloaded, or that slid a little, finds the ground again instead
-    of being lifted; one that finds nothing within ``press_depth`` has lost its foothold. The leg re-steps (counted as a retry) when more
-    than three feet support and its ring neighbours support. A lost foothold outranks a
+    of being lifted; one that finds nothing within ``press_depth`` has lost its foothold.
+    The leg re-steps (counted as a retry) when more than three feet support, its ring
+    neighbours support and the feet known to bear hold the body without it. A lost foothold outranks a
     neighbour's failing swing (refused twice, or in the air for two nominal swings): that
     swing is aborted to its lift-off point so that the lost leg's turn comes.
 
