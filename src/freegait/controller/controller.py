@@ -32,13 +32,7 @@ from freegait.controller.plan import CommandPlan, stroke_for
 from freegait.controller.reflexes import MIN_SUPPORT, CatchReflex, LostFootholdReflex
 from freegait.controller.sensing import ContactFilter
 from freegait.controller.step_rule import FreeStepRule, lags_and_distances, step_threshold
-from freegait.controller.swing import (
-    CONFIRM_TIME_S,
-    SINK_LIMIT_M,
-    SwingLimits,
-    SwingPhase,
-    advance,
-)
+from freegait.controller.swing import SwingLimits, SwingPhase, advance
 from freegait.geometry import rot_x, rot_y, transform_points
 from freegait.interface import Action, Observation, Sensors
 from freegait.robot.model import RobotModel
@@ -212,7 +206,7 @@ class FreeGaitController:
         sensors = obs.sensors
         gravity = gravity_in_body(sensors.roll, sensors.pitch)
         contact = self._contacts.update(t, obs.contact)
-        touched = self._touchdowns(obs, contact, dt)
+        touched = self._touchdowns(obs)
         com = self._com()
 
         def stable_without(leg: int) -> bool:
@@ -266,29 +260,13 @@ class FreeGaitController:
             self._footholds.retarget(leg, swing, plan.aep[leg])
         return plan
 
-    def _touchdowns(self, obs: Observation, contact: NDArray[np.bool_], dt: float) -> bool:
-        """Swinging feet past their lift whose contact is confirmed become supports.
-
-        A touch-down is confirmed when the contact has held for ``CONFIRM_TIME_S`` while
-        the foot is pressed ``PRELOAD_M`` into it and has not sunk by ``SINK_LIMIT_M``: a
-        foot on a hole's rim slides in under that load and goes on being lowered.
-        """
+    def _touchdowns(self, obs: Observation) -> bool:
+        """Swinging feet past their lift that sense contact become supports."""
         legs = self._legs
         touched = False
         for leg in list(legs.swings):
             swing = legs.swings[leg]
-            sensed_z = float(obs.feet_in_body[leg][2])
-            if swing.phase is SwingPhase.LIFT or not contact[leg]:
-                swing.contact_z = None
-                continue
-            if swing.contact_z is None:
-                swing.contact_z, swing.contact_time = sensed_z, 0.0
-            else:
-                swing.contact_time += dt
-            if sensed_z < swing.contact_z - SINK_LIMIT_M:
-                swing.contact_z = None  # it gave way: lower on
-                continue
-            if swing.contact_time < CONFIRM_TIME_S - 1e-9:
+            if swing.phase is SwingPhase.LIFT or not obs.contact[leg]:
                 continue
             legs.feet[leg] = obs.feet_in_body[leg]
             legs.stance[leg] = True

@@ -23,13 +23,6 @@ Array = NDArray[np.float64]
 
 #: A swinging foot this far [m] below both its lift-off point and its target is in a hole.
 HOLE_DEPTH_M = 0.01
-#: A touching foot is pressed this far [m] below where it first sensed contact while the
-#: touch-down is confirmed (it loads the foothold, so a rim gives way now, not later).
-PRELOAD_M = 0.002
-#: A touch-down is confirmed once contact has held this long [s] ...
-CONFIRM_TIME_S = 0.05
-#: ... and the foot has not sunk more than this [m] below where it first touched.
-SINK_LIMIT_M = 0.01
 
 
 class SwingPhase(Enum):
@@ -74,9 +67,6 @@ class Swing:
         age: time [s] since lift-off.
         catches: times the catch reflex lowered this swing.
         aborting: the swing gave up its search and returns to its lift-off point.
-        contact_z: height [m] (body frame) where the lowering foot first sensed contact,
-            while the touch-down is being confirmed; None before.
-        contact_time: time [s] the contact has held since then.
     """
 
     foot: Array
@@ -93,8 +83,6 @@ class Swing:
     age: float = 0.0
     catches: int = 0
     aborting: bool = False
-    contact_z: float | None = None
-    contact_time: float = 0.0
 
     def set_phase(self, phase: SwingPhase) -> None:
         self.phase = phase
@@ -189,11 +177,7 @@ def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
             swing.set_phase(SwingPhase.TRANSFER)
     at_bottom = swing.phase is SwingPhase.LOWER and foot[2] <= limits.bottom_z[leg] + 1e-9
     if swing.phase is SwingPhase.LOWER:
-        floor = limits.bottom_z[leg]
-        if swing.contact_z is not None:
-            # Touching: press only a little below the contact while it is confirmed.
-            floor = max(floor, swing.contact_z - PRELOAD_M)
-        foot[2] = max(foot[2] - limits.vertical_speed * dt, floor)
+        foot[2] = max(foot[2] - limits.vertical_speed * dt, limits.bottom_z[leg])
     moves = (
         swing.phase is not SwingPhase.LIFT if swing.retrying else swing.elapsed > limits.xy_start
     )
