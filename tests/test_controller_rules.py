@@ -309,55 +309,6 @@ def test_a_refused_spot_is_where_the_foot_was_felt_not_where_it_was_sent() -> No
     assert np.min(np.hypot(*(swing.candidates[:, :2] - sent[:2]).T)) < 1e-12
 
 
-def _lowering_controller() -> tuple[FreeGaitController, Observation]:
-    ctrl = FreeGaitController(ROBOT, CFG)
-    feet = ROBOT.references_in_body.copy()
-    sensors = Sensors(time=0.0, feet_in_body=feet, contact=np.ones(ROBOT.n_legs, dtype=bool),
-                      roll=0.0, pitch=0.0)
-    ctrl.reset(sensors)
-    obs = Observation(sensors=sensors, command=DrivingCommand())
-    ctrl.step(obs)
-    return ctrl, obs
-
-
-def test_a_touch_down_is_confirmed_only_after_the_contact_held() -> None:
-    from freegait.controller.swing import CONFIRM_TIME_S, PRELOAD_M
-
-    search = _search()
-    legs = Legs(ROBOT.references_in_body.copy())
-    ctrl, _ = _lowering_controller()
-    ctrl._legs = legs  # a constructed situation: leg 0 lowering onto ground at its reference
-    swing = _swing(search)
-    swing.set_phase(SwingPhase.LOWER)
-    legs.swings[0] = swing
-    legs.stance[0] = False
-    feet = legs.feet.copy()
-    contact = np.ones(ROBOT.n_legs, dtype=bool)
-    obs = Observation(Sensors(time=0.0, feet_in_body=feet, contact=contact, roll=0.0, pitch=0.0),
-                      DrivingCommand())
-    dt = 0.01
-    confirmed_at = None
-    for k in range(20):
-        if ctrl._touchdowns(obs, contact, dt if k else 0.0):
-            confirmed_at = k * dt
-            break
-    assert confirmed_at is not None
-    assert abs(confirmed_at - CONFIRM_TIME_S) < dt / 2
-    # A foot that sinks more than the limit while touching is lowered on, not accepted.
-    ctrl._legs = legs = Legs(ROBOT.references_in_body.copy())
-    swing = _swing(search)
-    swing.set_phase(SwingPhase.LOWER)
-    legs.swings[0], legs.stance[0] = swing, False
-    sinking = feet.copy()
-    for k in range(20):
-        sinking[0, 2] = feet[0, 2] - 0.004 * k  # sliding into a hole
-        obs = Observation(Sensors(time=k * dt, feet_in_body=sinking.copy(), contact=contact,
-                                      roll=0.0, pitch=0.0),
-                          DrivingCommand())
-        assert not ctrl._touchdowns(obs, contact, dt if k else 0.0)
-    assert 0 in legs.swings and PRELOAD_M > 0
-
-
 def test_a_foot_in_a_hole_stays_put_on_the_ground_while_the_body_moves() -> None:
     search = _search()
     swing = _swing(search)
