@@ -317,8 +317,10 @@ class FreeGaitController:
         self._event(leg, "lift")
 
     def _restep(self, leg: int) -> None:
-        """A supporting leg lost its foothold: it steps again."""
+        """A supporting leg lost its foothold: it steps again, and the spot it lost is a
+        felt hole (not a foothold to come back to)."""
         self._lift(leg)
+        self._footholds.forget_foothold(leg, self._legs.swings[leg])
         self._event(leg, "restep")
 
     def _abort(self, leg: int) -> None:

@@ -183,6 +183,15 @@ class FootholdSearch:
         )
         swing.restart(retry=True)
 
+    def forget_foothold(self, leg: int, swing: Swing) -> None:
+        """The swing starts from a foothold that was lost: its lift-off spot is refused
+        for this swing and remembered as a felt hole."""
+        spot = self._odometry.body_to_odometry_xy(swing.liftoff[None, :2])[0]
+        swing.refused_xy.append((float(spot[0]), float(spot[1])))
+        if self._config.hole_memory:
+            self.felt_holes.append(swing.refused_xy[-1])
+        swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
+
     def catch_target(self, leg: int, swing: Swing) -> None:
         """The catch reflex lowers the foot at once onto the candidate nearest to it that was
         not refused, or onto its lift-off point."""
