@@ -234,48 +234,69 @@ def compute_metrics(
         schedule: the commands the log's ``command_index`` refers to.
         terrain: the terrain, if known; adds ``terrain_kind``.
     """
+    found: dict[str, Any] = {
+        **_motion_metrics(log, schedule),
+        **_margin_metrics(log, schedule),
+        **_counter_metrics(log),
+        **stall_metrics(log, schedule),
+        "commands": len(schedule.commands),
+        "segments": segments(log, schedule),
+    }
+    found.update(_speed_metrics(found["mean_speed_mps"], _tripod_speed(log)))
+    metrics = {key: found[key] for key in METRIC_KEYS}
+    if terrain is not None and hasattr(terrain, "kind"):
+        metrics["terrain_kind"] = str(terrain.kind)
+    return metrics
+
+
+def _motion_metrics(log: EpisodeLog, schedule: CommandSchedule) -> dict[str, Any]:
+    """Time, distance, displacement, speed, yaw change and tracking errors."""
     n = log.n_ticks
     dt = log.meta.get("control_dt")
     sim_time = float(n * dt) if dt is not None else float(log.time[-1] if n else 0.0)
-
     samples = _samples(log)
     distance = resampled_length(samples.xy)
-    displacement = float(np.hypot(*(samples.xy[-1] - samples.xy[0]))) if n else 0.0
-    yaw_change = float(samples.yaw[-1] - samples.yaw[0]) if n else 0.0
-
     tracking, heading_err = tracking_errors(log, schedule)
+    return {
+        "sim_time_s": sim_time,
+        "wall_time_s": float(log.meta.get("wall_time_s", 0.0)),
+        "ticks": int(n),
+        "distance_m": distance,
+        "displacement_m": float(np.hypot(*(samples.xy[-1] - samples.xy[0]))) if n else 0.0,
+        "mean_speed_mps": distance / sim_time if sim_time > 0 else 0.0,
+        "yaw_change_rad": float(samples.yaw[-1] - samples.yaw[0]) if n else 0.0,
+        "tracking_error_max_m": tracking,
+        "heading_error_max_rad": heading_err,
+    }
+
+
+def _margin_metrics(log: EpisodeLog, schedule: CommandSchedule) -> dict[str, Any]:
+    """Falls, the static margin and the support-held longitudinal and energy margins."""
+    n = log.n_ticks
     fallen = np.asarray(log.fallen, dtype=bool)
-    falls = int(np.count_nonzero(fallen & ~np.r_[False, fallen[:-1]])) if n else 0
     margin = np.asarray(log.margin, dtype=float)
     finite_margin = margin[np.isfinite(margin)]
-
-    tripod_speed = _tripod_speed(log)
-    mean_speed = distance / sim_time if sim_time > 0 else 0.0
-
     longitudinal, energy, counts = support_margins(log, schedule)
 
     def held_min(values: Array) -> float | None:
         kept = values[counts]
         return float(np.min(kept)) if kept.size else None
 
-    stall = stall_metrics(log, schedule)
-    metrics: dict[str, Any] = {
-        "sim_time_s": sim_time,
-        "wall_time_s": float(log.meta.get("wall_time_s", 0.0)),
-        "ticks": int(n),
-        "distance_m": distance,
-        "displacement_m": displacement,
-        "mean_speed_mps": mean_speed,
-        "yaw_change_rad": yaw_change,
-        "tracking_error_max_m": tracking,
-        "heading_error_max_rad": heading_err,
-        "falls": falls,
+    return {
+        "falls": int(np.count_nonzero(fallen & ~np.r_[False, fallen[:-1]])) if n else 0,
         "min_stability_margin_m": float(np.min(margin)) if n else 0.0,
         # -inf marks ticks with no foot on the ground; they are counted, not averaged.
         "mean_stability_margin_m": float(np.mean(finite_margin)) if finite_margin.size else None,
         "no_support_ticks": int(n - finite_margin.size),
         "longitudinal_margin_min_m": held_min(longitudinal),
         "energy_margin_min_m": held_min(energy),
+    }
+
+
+def _counter_metrics(log: EpisodeLog) -> dict[str, Any]:
+    """The controller's counters at the end, swings and the duty factor."""
+    n = log.n_ticks
+    return {
         "steps": int(log.steps[-1]) if n else 0,
         "foothold_retries": int(log.retries[-1]) if n else 0,
         "workspace_violations": int(np.count_nonzero(log.violation)),
@@ -284,19 +305,17 @@ def compute_metrics(
         "swing_aborts": _last(log.aborts),
         "longest_swing_s": longest_swing_s(log),
         "duty_factor": float(np.mean(log.stance)) if n else 0.0,
-        "stalled": stall["stalled"],
-        "stall_time_s": stall["stall_time_s"],
-        "longest_stall_s": stall["longest_stall_s"],
-        "commands": len(schedule.commands),
+    }
+
+
+def _speed_metrics(mean_speed: float, tripod_speed: float | None) -> dict[str, Any]:
+    """The tripod's speed and the mean speed's share of it."""
+    return {
         "tripod_speed_mps": tripod_speed,
         "speed_fraction": (
             mean_speed / tripod_speed if tripod_speed is not None and tripod_speed > 0 else None
         ),
-        "segments": segments(log, schedule),
     }
-    if terrain is not None and hasattr(terrain, "kind"):
-        metrics["terrain_kind"] = str(terrain.kind)
-    return metrics
 
 
 def success(metrics: Mapping[str, Any] | None) -> bool:

@@ -18,7 +18,8 @@ from freegait.episode_outputs import write_outputs
 from freegait.errors import ConfigError
 from freegait.geometry import matrix_to_rpy
 from freegait.log import EpisodeLog, LogRecorder
-from freegait.metrics import can_move, compute_metrics
+from freegait.metrics import compute_metrics
+from freegait.paths import can_move
 from freegait.scenario import Scenario
 from freegait.terminal_progress import progress_bar
 
@@ -108,23 +109,49 @@ def run_episode(
         interruptible: on Ctrl-C (KeyboardInterrupt) after at least one tick, stop and
             return what was simulated, with ``metrics["interrupted"] = True``.
     """
+    _check_video(scenario, out_dir, video)
+    episode = EpisodeStepper(scenario)
+    camera = _open_camera(episode, out_dir, progress) if video else None
+    recorder = LogRecorder()
+    loop = _simulate(episode, recorder, camera, progress, on_tick, interruptible)
+    return _finish(scenario, episode, recorder, loop, out_dir)
+
+
+def _check_video(scenario: Scenario, out_dir: str | Path | None, video: bool) -> None:
     if video and out_dir is None:
         raise ConfigError("video", "needs an output directory")
     if video and scenario.sim != "mujoco":
         raise ConfigError("video", 'needs sim = "mujoco" (the kinematic simulator has no renderer)')
-    episode = EpisodeStepper(scenario)
-    robot, terrain, controller = episode.robot, episode.terrain, episode.controller
-    truth0 = episode.initial_truth
-    length = robot.characteristic_length
-    speed = scenario.controller.speed
-    recorder = LogRecorder()
+
+
+def _open_camera(episode: EpisodeStepper, out_dir: str | Path | None,
+                 progress: bool | None) -> Any:
+    from freegait.video import VideoRecorder
+
+    return VideoRecorder(episode.sim, out_dir, progress=progress)  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class _Loop:
+    """What the tick loop leaves behind besides the log."""
+
+    stroke: float
+    wall_time: float
+    interrupted: bool
+
+
+def _simulate(
+    episode: EpisodeStepper,
+    recorder: LogRecorder,
+    camera: Any,
+    progress: bool | None,
+    on_tick: Callable[[int, Any], None] | None,
+    interruptible: bool,
+) -> _Loop:
+    """Step the episode to its end, recording every tick (and filming, with a camera)."""
+    scenario = episode.scenario
     n_ticks = scenario.n_ticks
     bar = _Progress(progress, n_ticks, f"{scenario.sim} sim")
-    camera = None
-    if video:
-        from freegait.video import VideoRecorder
-
-        camera = VideoRecorder(episode.sim, out_dir, progress=progress)  # type: ignore[arg-type]
     wall_start = time.perf_counter()
     stroke = 0.0
     interrupted = False
@@ -132,14 +159,12 @@ def run_episode(
     try:
         for tick_index in range(n_ticks):
             tick = episode.step()
-            stats = controller.stats
+            stats = episode.controller.stats
             stroke = float(stats.stroke) if stats.stroke else stroke
             _record(recorder, tick, stats, episode)
             recorded += 1
             if camera is not None:
-                command = tick.command
-                moving = can_move(command, length, speed) and command.radius != 0.0
-                camera.capture(command.crab if moving else None, tick.action.stance)
+                _film(camera, tick, episode)
             if on_tick is not None:
                 on_tick(tick_index, tick.truth)
             bar.update(tick_index + 1)
@@ -159,11 +184,26 @@ def run_episode(
     wall_time = time.perf_counter() - wall_start
     if camera is not None:
         camera.close()
+    return _Loop(stroke=stroke, wall_time=wall_time, interrupted=interrupted)
 
-    meta = _meta(scenario, robot, terrain, controller, truth0, stroke, wall_time)
+
+def _film(camera: Any, tick: Tick, episode: EpisodeStepper) -> None:
+    """One video frame; the crab arrow only while the command moves the body on a path."""
+    command = tick.command
+    length = episode.robot.characteristic_length
+    moving = can_move(command, length, episode.scenario.controller.speed) and command.radius != 0.0
+    camera.capture(command.crab if moving else None, tick.action.stance)
+
+
+def _finish(scenario: Scenario, episode: EpisodeStepper, recorder: LogRecorder, loop: _Loop,
+            out_dir: str | Path | None) -> EpisodeResult:
+    """The log, the metrics and (with ``out_dir``) the written outputs."""
+    robot, terrain = episode.robot, episode.terrain
+    meta = _meta(scenario, robot, terrain, episode.controller, episode.initial_truth,
+                 loop.stroke, loop.wall_time)
     log = recorder.build(meta)
     metrics = compute_metrics(log, scenario.schedule, terrain)
-    if interrupted:
+    if loop.interrupted:
         metrics["interrupted"] = True
     result = EpisodeResult(log=log, metrics=metrics, scenario=scenario, terrain=terrain)
     if out_dir is not None:

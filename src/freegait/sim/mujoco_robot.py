@@ -52,9 +52,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import mujoco
 
+from freegait.robot.leg import LegGeometry
 from freegait.robot.model import RobotModel
 from freegait.sim.mujoco_params import PhysicsParams
 
@@ -85,8 +87,52 @@ def robot_geom(body: mujoco.MjsBody, name: str, rgba: Sequence[float],
 
 
 
+#: Capsule radius [m] and colour (RGBA) of each link.
+LINK_RADIUS = {"coxa": 0.012, "femur": 0.010, "tibia": 0.008}
+LINK_COLOUR = {"coxa": (0.3, 0.3, 0.3, 1), "femur": (0.75, 0.75, 0.78, 1),
+               "tibia": (0.55, 0.55, 0.6, 1)}
+
+
+@dataclass(frozen=True)
+class _Link:
+    """One link of a leg chain: its hinge (joint index ``k``, ``axis``) and its capsule."""
+
+    name: str
+    k: int
+    length: float
+    mass: float
+    axis: list[float]
+    pos: list[float] | None  # None: at the end of the previous link
+    quat: list[float]
+
+
+def _links(leg: LegGeometry) -> tuple[_Link, ...]:
+    """Coxa, femur and tibia of ``leg`` (module docstring: the frames that reproduce FK)."""
+    level = [1.0, 0.0, 0.0, 0.0]
+    return (
+        _Link("coxa", 0, leg.coxa, leg.coxa_mass, [0.0, 0.0, 1.0], list(leg.mount_in_body),
+              _yaw_quat(leg.mount_yaw)),
+        _Link("femur", 1, leg.femur, leg.femur_mass, [0.0, -1.0, 0.0], [leg.coxa, 0.0, 0.0],
+              level),
+        _Link("tibia", 2, leg.tibia, leg.tibia_mass, [0.0, 1.0, 0.0], None, level),
+    )
+
+
 def add_robot(spec: mujoco.MjSpec, robot: RobotModel, p: PhysicsParams) -> None:
     """Add the robot's body and legs (bodies, hinges, geoms, sites, servos) to ``spec``."""
+    torso = _add_torso(spec, robot, p)
+    q_ref, _ = robot.ik(robot.references_in_body)
+    for index, spec_leg in enumerate(robot.legs):
+        leg = spec_leg.geometry
+        parent, prev_length = torso, 0.0
+        for link in _links(leg):
+            parent = _add_link(spec, parent, leg, link, prev_length, p)
+            prev_length = link.length
+        _add_foot(parent, leg, float(q_ref[index, 1] - q_ref[index, 2]), p)
+
+
+def _add_torso(spec: mujoco.MjSpec, robot: RobotModel, p: PhysicsParams) -> mujoco.MjsBody:
+    """The free-floating body box, its IMU site and a heading marker."""
     torso = spec.worldbody.add_body()
     torso.name = TORSO
     torso.pos = [0.0, 0.0, robot.standing_height + p.foot_radius]
@@ -108,82 +154,86 @@ def add_robot(spec: mujoco.MjSpec, robot: RobotModel, p: PhysicsParams) -> None:
     nose.rgba = [0.9, 0.5, 0.1, 1.0]
     nose.contype = nose.conaffinity = 0
     nose.mass = 0.0
+    return torso
 
-    link_radius = {"coxa": 0.012, "femur": 0.010, "tibia": 0.008}
-    colours = {"coxa": (0.3, 0.3, 0.3, 1), "femur": (0.75, 0.75, 0.78, 1),
-               "tibia": (0.55, 0.55, 0.6, 1)}
-    q_ref, _ = robot.ik(robot.references_in_body)
-    for index, spec_leg in enumerate(robot.legs):
-        leg = spec_leg.geometry
-        parent = torso
-        links = (
-            ("coxa", 0, leg.coxa, leg.coxa_mass, [0.0, 0.0, 1.0], list(leg.mount_in_body),
-             _yaw_quat(leg.mount_yaw)),
-            ("femur", 1, leg.femur, leg.femur_mass, [0.0, -1.0, 0.0], [leg.coxa, 0.0, 0.0],
-             [1.0, 0.0, 0.0, 0.0]),
-            ("tibia", 2, leg.tibia, leg.tibia_mass, [0.0, 1.0, 0.0], None,
-             [1.0, 0.0, 0.0, 0.0]),
-        )
-        prev_length = 0.0
-        for link, k, length, mass, axis, pos, quat in links:
-            body = parent.add_body()
-            body.name = f"{leg.name}_{link}"
-            body.pos = pos if pos is not None else [prev_length, 0.0, 0.0]
-            body.quat = quat
-            joint = body.add_joint()
-            joint.name = f"{leg.name}_q{k + 1}"
-            joint.type = mujoco.mjtJoint.mjJNT_HINGE
-            joint.axis = axis
-            joint.range = [leg.q_min[k], leg.q_max[k]]
-            joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
-            joint.armature = p.armature
-            try:  # MuJoCo 4: polynomial coefficients; MuJoCo 3: a scalar
-                joint.damping = [p.joint_damping, 0.0, 0.0]
-            except TypeError:
-                joint.damping = p.joint_damping
-            g = robot_geom(body, f"{leg.name}_{link}", colours[link], p.friction,
-                            p.solref, p.solimp)
-            g.type = mujoco.mjtGeom.mjGEOM_CAPSULE
-            g.fromto = [0.0, 0.0, 0.0, length, 0.0, 0.0]
-            g.size = [link_radius[link], 0.0, 0.0]
-            g.mass = max(mass, 0.0)
-            act = spec.add_actuator()
-            act.name = joint.name
-            act.target = joint.name
-            act.trntype = mujoco.mjtTrn.mjTRN_JOINT
-            act.set_to_position(kp=p.kp, dampratio=p.dampratio)
-            act.ctrlrange = [leg.q_min[k], leg.q_max[k]]
-            act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            act.forcerange = [-p.torque_limit, p.torque_limit]
-            act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-            parent = body
-            prev_length = length
-        foot = robot_geom(parent, f"{leg.name}_foot", (0.15, 0.15, 0.15, 1), p.friction,
-                           p.solref, p.solimp)
-        foot.type = mujoco.mjtGeom.mjGEOM_SPHERE
-        foot.size = [p.foot_radius, 0.0, 0.0]
-        foot.pos = [leg.tibia, 0.0, 0.0]
-        foot.mass = 0.0
-        site = parent.add_site()
-        site.name = f"{leg.name}_foot"
-        site.pos = [leg.tibia, 0.0, 0.0]
-        site.size = [0.002, 0.002, 0.002]
-        site.rgba = [0, 0, 0, 0]
-        # The touch zone is the sole: a disc under the foot, upright in the body frame at the
-        # reference pose, holding the points of the foot sphere within touch_cone of the
-        # body's -z (module docstring, "Foot sensing").
-        tilt = float(q_ref[index, 1] - q_ref[index, 2])
-        r = p.foot_radius
-        top = r * math.cos(p.touch_cone)  # the disc spans 1.5 r .. top below the centre
-        half = 0.5 * (1.5 * r - top)
-        depth = top + half
-        touch = parent.add_site()
-        touch.name = f"{leg.name}_touch"
-        touch.type = mujoco.mjtGeom.mjGEOM_CYLINDER
-        touch.pos = [leg.tibia - depth * math.sin(tilt), 0.0, -depth * math.cos(tilt)]
-        touch.quat = [math.cos(tilt / 2), 0.0, math.sin(tilt / 2), 0.0]
-        touch.size = [r * math.sin(p.touch_cone), half, 0.0]
-        touch.rgba = [0, 0, 0, 0]
+
+def _add_link(spec: mujoco.MjSpec, parent: mujoco.MjsBody, leg: LegGeometry, link: _Link,
+              prev_length: float, p: PhysicsParams) -> mujoco.MjsBody:
+    """The link's body with its hinge, capsule and position servo; returns the body."""
+    body = parent.add_body()
+    body.name = f"{leg.name}_{link.name}"
+    body.pos = link.pos if link.pos is not None else [prev_length, 0.0, 0.0]
+    body.quat = link.quat
+    joint = _add_hinge(body, leg, link, p)
+    g = robot_geom(body, f"{leg.name}_{link.name}", LINK_COLOUR[link.name], p.friction,
+                   p.solref, p.solimp)
+    g.type = mujoco.mjtGeom.mjGEOM_CAPSULE
+    g.fromto = [0.0, 0.0, 0.0, link.length, 0.0, 0.0]
+    g.size = [LINK_RADIUS[link.name], 0.0, 0.0]
+    g.mass = max(link.mass, 0.0)
+    _add_servo(spec, joint.name, leg.q_min[link.k], leg.q_max[link.k], p)
+    return body
+
+
+def _add_hinge(body: mujoco.MjsBody, leg: LegGeometry, link: _Link,
+               p: PhysicsParams) -> mujoco.MjsJoint:
+    k = link.k
+    joint = body.add_joint()
+    joint.name = f"{leg.name}_q{k + 1}"
+    joint.type = mujoco.mjtJoint.mjJNT_HINGE
+    joint.axis = link.axis
+    joint.range = [leg.q_min[k], leg.q_max[k]]
+    joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+    joint.armature = p.armature
+    try:  # MuJoCo 4: polynomial coefficients; MuJoCo 3: a scalar
+        joint.damping = [p.joint_damping, 0.0, 0.0]
+    except TypeError:
+        joint.damping = p.joint_damping
+    return joint
+
+
+def _add_servo(spec: mujoco.MjSpec, joint: str, q_min: float, q_max: float,
+               p: PhysicsParams) -> None:
+    """A torque-limited position actuator on ``joint`` (module docstring, "Servos")."""
+    act = spec.add_actuator()
+    act.name = joint
+    act.target = joint
+    act.trntype = mujoco.mjtTrn.mjTRN_JOINT
+    act.set_to_position(kp=p.kp, dampratio=p.dampratio)
+    act.ctrlrange = [q_min, q_max]
+    act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    act.forcerange = [-p.torque_limit, p.torque_limit]
+    act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+
+
+def _add_foot(tibia: mujoco.MjsBody, leg: LegGeometry, tilt: float, p: PhysicsParams) -> None:
+    """The foot sphere, the FK-point site and the touch zone (the sole) at the tibia's end;
+    ``tilt`` [rad] is the tibia's pitch at the reference pose."""
+    foot = robot_geom(tibia, f"{leg.name}_foot", (0.15, 0.15, 0.15, 1), p.friction,
+                      p.solref, p.solimp)
+    foot.type = mujoco.mjtGeom.mjGEOM_SPHERE
+    foot.size = [p.foot_radius, 0.0, 0.0]
+    foot.pos = [leg.tibia, 0.0, 0.0]
+    foot.mass = 0.0
+    site = tibia.add_site()
+    site.name = f"{leg.name}_foot"
+    site.pos = [leg.tibia, 0.0, 0.0]
+    site.size = [0.002, 0.002, 0.002]
+    site.rgba = [0, 0, 0, 0]
+    # The touch zone is the sole: a disc under the foot, upright in the body frame at the
+    # reference pose, holding the points of the foot sphere within touch_cone of the
+    # body's -z (module docstring, "Foot sensing").
+    r = p.foot_radius
+    top = r * math.cos(p.touch_cone)  # the disc spans 1.5 r .. top below the centre
+    half = 0.5 * (1.5 * r - top)
+    depth = top + half
+    touch = tibia.add_site()
+    touch.name = f"{leg.name}_touch"
+    touch.type = mujoco.mjtGeom.mjGEOM_CYLINDER
+    touch.pos = [leg.tibia - depth * math.sin(tilt), 0.0, -depth * math.cos(tilt)]
+    touch.quat = [math.cos(tilt / 2), 0.0, math.sin(tilt / 2), 0.0]
+    touch.size = [r * math.sin(p.touch_cone), half, 0.0]
+    touch.rgba = [0, 0, 0, 0]
 
 
 def add_sensors(spec: mujoco.MjSpec, robot: RobotModel) -> None:
