@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from freegait.command import CommandSchedule
 from freegait.log import EpisodeLog
-from freegait.metrics import segment_paths
+from freegait.paths import SegmentPath, segment_paths
 
 SUPPORT_COLOUR = "#202020"
 SWING_COLOUR = "#ffffff"
@@ -172,48 +172,17 @@ def trajectory_plot(
     end markers; over the terrain's height (and its holes, in black) when given."""
     xy = np.asarray(log.body_xyz)[:, :2]
     feet = _touchdowns(log)
-    pts = np.vstack([xy, feet[:, :2]]) if len(feet) else xy
-    lo, hi = pts.min(axis=0) - 0.15, pts.max(axis=0) + 0.15
-    centre, half = 0.5 * (lo + hi), 0.5 * max(hi - lo)
-    lo, hi = centre - half, centre + half  # square view: equal aspect without empty bands
+    lo, hi = _square_view(np.vstack([xy, feet[:, :2]]) if len(feet) else xy)
     fig, ax = _figure(7, 7)
     if terrain is not None:
-        res = 240
-        xs = np.linspace(lo[0], hi[0], res)
-        ys = np.linspace(lo[1], hi[1], res)
-        gx, gy = np.meshgrid(xs, ys)
-        height = np.asarray(terrain.surface(gx, gy), dtype=float)
-        solid = np.asarray(terrain.solid(gx, gy), dtype=bool)
-        image = ax.imshow(
-            height, origin="lower", extent=(lo[0], hi[0], lo[1], hi[1]), cmap="terrain",
-            interpolation="nearest",
-        )
-        if np.ptp(height) > 1e-9:  # a colour scale of a level ground says nothing
-            fig.colorbar(image, ax=ax, shrink=0.7, label="ground height [m]")
-        holes = np.ma.masked_where(solid, np.ones_like(height))
-        ax.imshow(holes, origin="lower", extent=(lo[0], hi[0], lo[1], hi[1]),
-                  cmap=ListedColormap(["black"]), interpolation="nearest")
+        _draw_terrain(fig, ax, terrain, lo, hi)
     if len(feet):
         ax.plot(feet[:, 0], feet[:, 1], ".", color="tab:orange", markersize=4,
                 label="footholds")
     ax.plot(xy[:, 0], xy[:, 1], "-", color="tab:red", linewidth=2.5, label="body centre")
     # Commanded paths on top: with good tracking they would hide under the body path.
     for seg in segment_paths(log, schedule):
-        seg_xy = xy[seg.first : seg.last + 1]
-        if seg.kind == "line":
-            reach = max(float(np.max((seg_xy - seg.start_xy) @ seg.direction)), 0.0)
-            line = np.stack([seg.start_xy, seg.start_xy + reach * seg.direction])
-            ax.plot(line[:, 0], line[:, 1], "--", color="tab:blue", linewidth=1.4)
-        elif seg.kind == "arc":
-            swept = np.unwrap(np.r_[0.0, seg.swept_angle(seg_xy)])
-            angles = np.linspace(0.0, swept[-1], 100)
-            a0 = np.arctan2(*(seg.start_xy - seg.centre)[::-1])
-            arc = seg.centre + seg.radius * np.stack(
-                [np.cos(a0 + angles), np.sin(a0 + angles)], axis=1
-            )
-            ax.plot(arc[:, 0], arc[:, 1], "--", color="tab:blue", linewidth=1.4)
-        else:
-            ax.plot(*seg.start_xy, "x", color="tab:blue", markersize=8)
+        _draw_commanded(ax, seg, xy[seg.first : seg.last + 1])
     ax.plot(*xy[0], "o", color="tab:green", markersize=9, label="start")
     ax.plot(*xy[-1], "s", color="tab:purple", markersize=9, label="end")
     ax.plot([], [], "--", color="tab:blue", label="commanded path")
@@ -226,6 +195,56 @@ def trajectory_plot(
     ax.legend(loc="upper left", fontsize=8, framealpha=0.85)
     fig.tight_layout()
     return _save(fig, ax, path)
+
+
+#: Margin [m] around the plotted points, and terrain samples per side of the view.
+VIEW_MARGIN = 0.15
+TERRAIN_SAMPLES = 240
+
+
+def _square_view(pts: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Lower-left and upper-right corners [m] of a square around ``pts`` (k, 2): equal
+    aspect without empty bands."""
+    lo, hi = pts.min(axis=0) - VIEW_MARGIN, pts.max(axis=0) + VIEW_MARGIN
+    centre, half = 0.5 * (lo + hi), 0.5 * max(hi - lo)
+    return centre - half, centre + half
+
+
+def _draw_terrain(fig: Figure, ax: Any, terrain: Any, lo: NDArray[np.float64],
+                  hi: NDArray[np.float64]) -> None:
+    """Ground height as an image (with a colour scale unless level), holes in black."""
+    xs = np.linspace(lo[0], hi[0], TERRAIN_SAMPLES)
+    ys = np.linspace(lo[1], hi[1], TERRAIN_SAMPLES)
+    gx, gy = np.meshgrid(xs, ys)
+    height = np.asarray(terrain.surface(gx, gy), dtype=float)
+    solid = np.asarray(terrain.solid(gx, gy), dtype=bool)
+    extent = (lo[0], hi[0], lo[1], hi[1])
+    image = ax.imshow(height, origin="lower", extent=extent, cmap="terrain",
+                      interpolation="nearest")
+    if np.ptp(height) > 1e-9:  # a colour scale of a level ground says nothing
+        fig.colorbar(image, ax=ax, shrink=0.7, label="ground height [m]")
+    holes = np.ma.masked_where(solid, np.ones_like(height))
+    ax.imshow(holes, origin="lower", extent=extent, cmap=ListedColormap(["black"]),
+              interpolation="nearest")
+
+
+def _draw_commanded(ax: Any, seg: SegmentPath, seg_xy: NDArray[np.float64]) -> None:
+    """One segment's commanded path, as far as the body went along it: a dashed line or
+    arc, or a cross where a turn on the spot stands."""
+    if seg.kind == "line":
+        reach = max(float(np.max((seg_xy - seg.start_xy) @ seg.direction)), 0.0)
+        line = np.stack([seg.start_xy, seg.start_xy + reach * seg.direction])
+        ax.plot(line[:, 0], line[:, 1], "--", color="tab:blue", linewidth=1.4)
+    elif seg.kind == "arc":
+        swept = np.unwrap(np.r_[0.0, seg.swept_angle(seg_xy)])
+        angles = np.linspace(0.0, swept[-1], 100)
+        a0 = np.arctan2(*(seg.start_xy - seg.centre)[::-1])
+        arc = seg.centre + seg.radius * np.stack(
+            [np.cos(a0 + angles), np.sin(a0 + angles)], axis=1
+        )
+        ax.plot(arc[:, 0], arc[:, 1], "--", color="tab:blue", linewidth=1.4)
+    else:
+        ax.plot(*seg.start_xy, "x", color="tab:blue", markersize=8)
 
 
 def margin_plot(log: EpisodeLog, path: str | Path) -> PlotFrame:

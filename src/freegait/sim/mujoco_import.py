@@ -26,6 +26,7 @@ import numpy as np
 from freegait.robot.chain import ChainLeg
 from freegait.robot.model import RobotModel
 from freegait.sim.mujoco_params import PhysicsParams
+from freegait.sim.mujoco_parts import set_contact
 from freegait.sim.mujoco_robot import ROBOT_CONAFFINITY, ROBOT_CONTYPE, TORSO, robot_geom
 
 #: Prefix of the attached description's names (those the simulator uses are renamed).
@@ -48,10 +49,7 @@ def _style_geoms(child: mujoco.MjSpec, p: PhysicsParams, body_names: set[str]) -
             if not _colliding(g):
                 continue
             g.contype, g.conaffinity = ROBOT_CONTYPE, ROBOT_CONAFFINITY
-            g.friction = [p.friction, 0.005, 0.0001]
-            g.solref = list(p.solref)
-            g.solimp = [*p.solimp, 0.5, 2.0]
-            g.condim = 3
+            set_contact(g, p.friction, p.solref, p.solimp)
             if drawn:
                 g.group = HIDDEN_GROUP
             if body.name in body_names:

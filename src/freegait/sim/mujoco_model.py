@@ -35,6 +35,7 @@ from freegait.errors import ConfigError
 from freegait.robot.model import RobotModel
 from freegait.sim.mujoco_import import add_imported_robot
 from freegait.sim.mujoco_params import PhysicsParams
+from freegait.sim.mujoco_parts import builtin_texture
 from freegait.sim.mujoco_robot import TORSO, add_robot, add_sensors
 from freegait.sim.mujoco_terrain import (
     CHECKER,
@@ -51,13 +52,8 @@ from freegait.sim.mujoco_terrain import (
 
 
 def _add_sky_and_light(spec: mujoco.MjSpec) -> None:
-    sky = spec.add_texture()
-    sky.name = "sky"
-    sky.type = mujoco.mjtTexture.mjTEXTURE_SKYBOX
-    sky.builtin = mujoco.mjtBuiltin.mjBUILTIN_GRADIENT
-    sky.width = sky.height = 256
-    sky.rgb1 = [0.55, 0.70, 0.90]
-    sky.rgb2 = [0.95, 0.95, 1.0]
+    builtin_texture(spec, "sky", mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+                    mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, (0.55, 0.70, 0.90), (0.95, 0.95, 1.0))
 
     light = spec.worldbody.add_light()
     light.name = "sun"

@@ -59,6 +59,7 @@ import mujoco
 from freegait.robot.leg import LegGeometry
 from freegait.robot.model import RobotModel
 from freegait.sim.mujoco_params import PhysicsParams
+from freegait.sim.mujoco_parts import set_contact
 
 #: Name of the free-floating body.
 TORSO = "torso"
@@ -79,10 +80,7 @@ def robot_geom(body: mujoco.MjsBody, name: str, rgba: Sequence[float],
     g.name = name
     g.rgba = list(rgba)
     g.contype, g.conaffinity = ROBOT_CONTYPE, ROBOT_CONAFFINITY
-    g.friction = [friction, 0.005, 0.0001]
-    g.solref = list(solref)
-    g.solimp = [*solimp, 0.5, 2.0]
-    g.condim = 3
+    set_contact(g, friction, solref, solimp)
     return g
 
 

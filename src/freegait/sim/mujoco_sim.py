@@ -59,8 +59,25 @@ class MujocoSimulator:
     ) -> None:
         opts = (options if options is not None else MujocoOptions()).replace(**changes)
         n_sub = opts.substeps(control_dt, "sim.control_dt")
-        control_dt, physics_dt, region = float(control_dt), opts.physics_dt, opts.region
-        hfield_resolution = opts.hfield_resolution
+        self._set_options(opts)
+        self.robot = robot
+        self.terrain = terrain
+        self.dt = float(control_dt)
+        self.physics_dt = opts.physics_dt
+        self.n_substeps = n_sub
+        self.params = params if params is not None else PhysicsParams()
+        self.model = build_model(robot, terrain, region=opts.region, physics_dt=opts.physics_dt,
+                                 hfield_resolution=opts.hfield_resolution, params=self.params)
+        self.data = mujoco.MjData(self.model)
+        self.region = tuple(float(v) for v in opts.region)
+        self._index_model()
+        self._force = np.zeros(6)
+        self._loaded_at = np.full(robot.n_legs, -math.inf)
+        self._action: Action | None = None
+        self._reset_done = False
+
+    def _set_options(self, opts: MujocoOptions) -> None:
+        """The ``[mujoco]`` options this simulator reads every tick, as attributes."""
         self.options = opts
         self.contact_threshold = opts.contact_threshold
         self.tilt_limit = opts.tilt_limit
@@ -69,46 +86,27 @@ class MujocoSimulator:
         self.workspace_tolerance = opts.workspace_tolerance
         self._cos_tilt_limit = math.cos(self.tilt_limit)
 
-        self.robot = robot
-        self.terrain = terrain
-        self.dt = control_dt
-        self.physics_dt = physics_dt
-        self.n_substeps = n_sub
-        self.params = params if params is not None else PhysicsParams()
-        self.model = build_model(robot, terrain, region=region, physics_dt=physics_dt,
-                                 hfield_resolution=hfield_resolution, params=self.params)
-        self.data = mujoco.MjData(self.model)
-        self.region = tuple(float(v) for v in region)
-
+    def _index_model(self) -> None:
+        """Ids and addresses of the model's bodies, joints, actuators, sensors and sites."""
         m = self.model
-        names = robot.leg_names
+        names = self.robot.leg_names
+        joints = [f"{n}_q{k + 1}" for n in names for k in range(3)]
         self._torso = m.body(TORSO).id
         self._torso_geom = m.geom(TORSO).id
         self._terrain_geom = m.geom(TERRAIN_GEOM).id
-        self._qpos_adr = np.array(
-            [m.jnt_qposadr[m.joint(f"{n}_q{k + 1}").id] for n in names for k in range(3)]
-        )
-        self._qvel_adr = np.array(
-            [m.jnt_dofadr[m.joint(f"{n}_q{k + 1}").id] for n in names for k in range(3)]
-        )
-        self._act = np.array([m.actuator(f"{n}_q{k + 1}").id for n in names for k in range(3)])
-        self._jpos_adr = np.array(
-            [m.sensor_adr[m.sensor(f"{n}_q{k + 1}_pos").id] for n in names for k in range(3)]
-        )
+        self._qpos_adr = np.array([m.jnt_qposadr[m.joint(j).id] for j in joints])
+        self._qvel_adr = np.array([m.jnt_dofadr[m.joint(j).id] for j in joints])
+        self._act = np.array([m.actuator(j).id for j in joints])
+        self._jpos_adr = np.array([m.sensor_adr[m.sensor(f"{j}_pos").id] for j in joints])
         self._touch_adr = np.array([m.sensor_adr[m.sensor(f"{n}_touch").id] for n in names])
         self._quat_adr = int(m.sensor_adr[m.sensor("imu_quat").id])
         self._gyro_adr = int(m.sensor_adr[m.sensor("imu_gyro").id])
-        self._ceiling = GroundCeiling(m, self._terrain_geom, _box_reach(robot))
+        self._ceiling = GroundCeiling(m, self._terrain_geom, _box_reach(self.robot))
         self._foot_sites = np.array([m.site(f"{n}_foot").id for n in names])
         # Leg index of each geom that is a foot sphere, -1 for every other geom.
         self._leg_of_geom = np.full(m.ngeom, -1, dtype=np.intp)
         self._leg_of_geom[[m.geom(f"{n}_foot").id for n in names]] = np.arange(len(names))
-        self._force = np.zeros(6)
-        self._loaded_at = np.full(len(names), -math.inf)
-        root = m.joint("root")
-        self._root_qpos = int(m.jnt_qposadr[root.id])
-        self._action: Action | None = None
-        self._reset_done = False
+        self._root_qpos = int(m.jnt_qposadr[m.joint("root").id])
 
     # ---- Simulator protocol ---------------------------------------------------------------
     def reset(self, feet_in_body: ArrayLike) -> None:

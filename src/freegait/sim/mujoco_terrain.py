@@ -27,11 +27,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
 import numpy as np
 
 from freegait.errors import ConfigError
+from freegait.sim.mujoco_parts import builtin_texture, set_contact
 
 #: Name of the terrain heightfield geom (collides; in COLLISION_GROUP, not drawn).
 TERRAIN_GEOM = "terrain"
@@ -86,25 +88,56 @@ def add_terrain(
     solref: tuple[float, float],
     solimp: tuple[float, float, float],
 ) -> None:
+    """Add the collision heightfield of ``terrain`` over ``region``, its ground material and
+    its drawn copies to ``spec`` (module docstring)."""
+    grid = _sample_box(region, resolution)
+    hf = terrain.heightfield(*grid, resolution)  # type: ignore[attr-defined]
+    data, lo, span = _normalised(hf.heights)
+    rx, ry = _add_hfield_asset(spec, hf, data, span)
+    _add_ground_material(spec, rx, ry)
+    geom = spec.worldbody.add_geom()
+    geom.name = TERRAIN_GEOM
+    geom.type = mujoco.mjtGeom.mjGEOM_HFIELD
+    geom.hfieldname = TERRAIN_GEOM
+    geom.pos = [hf.x_min + rx, hf.y_min + ry, lo]
+    geom.material = "ground_mat"
+    geom.contype, geom.conaffinity = TERRAIN_CONTYPE, TERRAIN_CONAFFINITY
+    set_contact(geom, friction, solref, solimp)
+    geom.group = COLLISION_GROUP  # not drawn: the visual copies below are
+    _add_visual_terrain(spec, terrain, grid, resolution, lo, span)
+
+
+def _sample_box(
+    region: tuple[float, float, float, float], resolution: float
+) -> tuple[float, float, float, float]:
+    """The first and last sample coordinates covering ``region``, at ``(k + 1/2) *
+    resolution``: ramps centred on lattice boundaries (module docstring)."""
     x0, x1, y0, y1 = region
-    # Samples at (k + 1/2) * resolution: ramps centred on lattice boundaries (module doc).
     half = 0.5 * resolution
     sx0 = (math.floor((x0 - half) / resolution) + 0.5) * resolution
     sy0 = (math.floor((y0 - half) / resolution) + 0.5) * resolution
     sx1 = (math.ceil((x1 - half) / resolution) + 0.5) * resolution
     sy1 = (math.ceil((y1 - half) / resolution) + 0.5) * resolution
-    hf = terrain.heightfield(sx0, sx1, sy0, sy1, resolution)  # type: ignore[attr-defined]
-    h = np.asarray(hf.heights, dtype=float)
+    return sx0, sx1, sy0, sy1
+
+
+def _normalised(heights: object) -> tuple[np.ndarray, float, float]:
+    """Heights scaled to [0, 1] as MuJoCo wants them, the lowest height and the span [m]."""
+    h = np.asarray(heights, dtype=float)
     if not np.all(np.isfinite(h)):
         raise ConfigError("terrain", "heightfield has non-finite heights")
     lo, hi = float(h.min()), float(h.max())
     span = hi - lo
     if span < 1e-9:
         # MuJoCo normalises the data to [0, 1]; a flat field becomes zeros at elevation lo.
-        data = np.zeros_like(h)
-        span = 1e-6
-    else:
-        data = (h - lo) / span
+        return np.zeros_like(h), lo, 1e-6
+    return (h - lo) / span, lo, span
+
+
+def _add_hfield_asset(
+    spec: mujoco.MjSpec, hf: Any, data: np.ndarray, span: float
+) -> tuple[float, float]:
+    """The heightfield asset; returns its half sizes [m] in x and y."""
     asset = spec.add_hfield()
     asset.name = TERRAIN_GEOM
     asset.nrow, asset.ncol = hf.ny, hf.nx
@@ -113,33 +146,18 @@ def add_terrain(
     # size = (radius x, radius y, elevation z, base depth below the lowest sample).
     asset.size = [rx, ry, span, 0.1]
     asset.userdata = data.ravel().astype(np.float32).tolist()
+    return rx, ry
 
-    tex = spec.add_texture()
-    tex.name = "ground_tex"
-    tex.type = mujoco.mjtTexture.mjTEXTURE_2D
-    tex.builtin = mujoco.mjtBuiltin.mjBUILTIN_CHECKER
-    tex.width = tex.height = 256
-    tex.rgb1 = [0.62, 0.60, 0.55]
-    tex.rgb2 = [0.45, 0.44, 0.40]
+
+def _add_ground_material(spec: mujoco.MjSpec, rx: float, ry: float) -> None:
+    """A checker of 10 cm squares over a field of half sizes ``rx``, ``ry`` [m]."""
+    builtin_texture(spec, "ground_tex", mujoco.mjtTexture.mjTEXTURE_2D,
+                    mujoco.mjtBuiltin.mjBUILTIN_CHECKER, (0.62, 0.60, 0.55), (0.45, 0.44, 0.40))
     mat = spec.add_material()
     mat.name = "ground_mat"
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "ground_tex"
     mat.texrepeat = [2.0 * rx / 0.2, 2.0 * ry / 0.2]  # 10 cm checker squares
     mat.reflectance = 0.05
-
-    geom = spec.worldbody.add_geom()
-    geom.name = TERRAIN_GEOM
-    geom.type = mujoco.mjtGeom.mjGEOM_HFIELD
-    geom.hfieldname = TERRAIN_GEOM
-    geom.pos = [hf.x_min + rx, hf.y_min + ry, lo]
-    geom.material = "ground_mat"
-    geom.contype, geom.conaffinity = TERRAIN_CONTYPE, TERRAIN_CONAFFINITY
-    geom.friction = [friction, 0.005, 0.0001]
-    geom.solref = list(solref)
-    geom.solimp = [*solimp, 0.5, 2.0]
-    geom.condim = 3
-    geom.group = COLLISION_GROUP  # not drawn: the visual copies below are
-    _add_visual_terrain(spec, terrain, (sx0, sx1, sy0, sy1), resolution, lo, span)
 
 
 def _visual_scale(lo: float, span: float) -> tuple[float, float]:
