@@ -1,6 +1,6 @@
 """The live session in a browser: a small page over a websocket, served from this package.
 
-``GET /`` serves the page (``static/index.html``; three.js is vendored in ``static/``, so
+``GET /`` serves the page (``static/index.html``; three.js is vendored in ``static/vendor/``, so
 nothing is fetched from elsewhere), ``GET /state`` the latest snapshot as JSON, and ``/ws``
 is the websocket: the server sends one ``scene`` message (robot, terrain heights, key map)
 and then ``state`` messages at ``fps``; the page sends ``{"action": NAME}`` for each key or
@@ -29,8 +29,8 @@ _STATIC = resources.files("freegait.live").joinpath("static")
 _FILES = {
     "/": ("index.html", "text/html; charset=utf-8"),
     "/app.js": ("app.js", "text/javascript; charset=utf-8"),
-    "/three.module.min.js": ("three.module.min.js", "text/javascript; charset=utf-8"),
-    "/OrbitControls.js": ("OrbitControls.js", "text/javascript; charset=utf-8"),
+    "/three.module.min.js": ("vendor/three.module.min.js", "text/javascript; charset=utf-8"),
+    "/OrbitControls.js": ("vendor/OrbitControls.js", "text/javascript; charset=utf-8"),
 }
 
 
