@@ -237,53 +237,78 @@ def format_results(doc: dict[str, Any]) -> str:
     b = doc["benchmarks"]
     lines = [f"machine: {m['cpu']}, {m['cores']} cores; python {m['python']}, numpy "
              f"{m['numpy']}, mujoco {m['mujoco']}" + (" (quick run)" if doc["quick"] else "")]
-    if "controller" in b:
-        c = b["controller"]
-        lines.append(f"controller: {c['median_us']:.0f} us per tick (10-90 %: "
-                     f"{c['p10_us']:.0f}-{c['p90_us']:.0f} us) over {c['ticks']} ticks")
-    if "kinematic" in b:
-        k = b["kinematic"]
-        s = k["sim_cost_per_tick"]
-        lines.append(f"kinematic simulator: {k['ticks_per_s']:.0f} ticks/s whole loop "
-                     f"({k['real_time_factor']:.1f}x real time); simulator alone "
-                     f"{s['median_us']:.0f} us per tick (10-90 %: {s['p10_us']:.0f}-"
-                     f"{s['p90_us']:.0f} us); controller {100 * k['controller_share']:.0f} % "
-                     "of the wall time")
-    if "mujoco" in b:
-        j = b["mujoco"]
-        if "skipped" in j:
-            lines.append(f"mujoco: skipped ({j['skipped']})")
-        else:
-            lines.append(f"mujoco (no video): {j['real_time_factor']:.1f}x real time "
-                         f"({j['ticks_per_s']:.0f} ticks/s); controller "
-                         f"{100 * j['controller_share']:.0f} %, physics "
-                         f"{100 * j['physics_share']:.0f} % of the wall time")
-    if "mujoco" in b and "physics_only_real_time_factor" in b["mujoco"]:
-        j = b["mujoco"]
-        lines.append(f"mujoco bare physics, same model and run: "
-                     f"{j['physics_only_real_time_factor']:.1f}x real time; whole loop / "
-                     f"physics {j['loop_over_physics']:.2f} (CPU time: "
-                     f"{j['loop_over_physics_cpu']:.2f})")
-    if "render" in b and "frames_per_s" in b["render"]:
-        r = b["render"]
-        lines.append(f"render: {r['frames_per_s']:.1f} frames/s at {r['width']}x{r['height']} "
-                     f"with overlays, encoding included ({r['frames']} frames)")
-    if "memory" in b:
-        mem = b["memory"]
-        lines.append(f"memory: log {mem['log_file_bytes_per_min'] / 1e6:.2f} MB per simulated "
-                     f"minute on disk, peak memory +{mem['peak_memory_bytes_per_min'] / 1e6:.1f} "
-                     f"MB per simulated minute; a 1-hour kinematic episode ~"
-                     f"{mem['one_hour_peak_estimate_bytes'] / 1e9:.2f} GB peak")
-    if "sweep" in b:
-        w = b["sweep"]
-        lines.append(f"sweep: {w['episodes_per_s_1_worker']:.2f} episodes/s with 1 worker, "
-                     f"{w['episodes_per_s_all_workers']:.2f} with {w['workers']} "
-                     f"(x{w['speedup']:.2f}); {w['episodes']} episodes of "
-                     f"{w['episode_duration_s']:g} s")
+    for name, describe in _SUMMARIES.items():
+        if name in b:
+            lines.extend(describe(b[name]))
     for name, value in b.items():
-        if name not in ("controller", "kinematic", "mujoco", "sweep", "render", "memory"):
+        if name not in _SUMMARIES:
             lines.append(f"{name}: {json.dumps(value)}")
     return "\n".join(lines)
+
+
+def _spread(t: dict[str, Any]) -> str:
+    """``"<median> us per tick (10-90 %: <p10>-<p90> us)"`` of a :class:`TickTimes` summary."""
+    return (f"{t['median_us']:.0f} us per tick (10-90 %: {t['p10_us']:.0f}-{t['p90_us']:.0f} "
+            "us)")
+
+
+def _controller_summary(c: dict[str, Any]) -> list[str]:
+    return [f"controller: {_spread(c)} over {c['ticks']} ticks"]
+
+
+def _kinematic_summary(k: dict[str, Any]) -> list[str]:
+    return [f"kinematic simulator: {k['ticks_per_s']:.0f} ticks/s whole loop "
+            f"({k['real_time_factor']:.1f}x real time); simulator alone "
+            f"{_spread(k['sim_cost_per_tick'])}; controller "
+            f"{100 * k['controller_share']:.0f} % of the wall time"]
+
+
+def _mujoco_summary(j: dict[str, Any]) -> list[str]:
+    if "skipped" in j:
+        lines = [f"mujoco: skipped ({j['skipped']})"]
+    else:
+        shares = (f"controller {100 * j['controller_share']:.0f} %, physics "
+                  f"{100 * j['physics_share']:.0f} % of the wall time")
+        lines = [f"mujoco (no video): {j['real_time_factor']:.1f}x real time "
+                 f"({j['ticks_per_s']:.0f} ticks/s); {shares}"]
+    if "physics_only_real_time_factor" in j:
+        ratios = (f"whole loop / physics {j['loop_over_physics']:.2f} (CPU time: "
+                  f"{j['loop_over_physics_cpu']:.2f})")
+        lines.append("mujoco bare physics, same model and run: "
+                     f"{j['physics_only_real_time_factor']:.1f}x real time; {ratios}")
+    return lines
+
+
+def _render_summary(r: dict[str, Any]) -> list[str]:
+    if "frames_per_s" not in r:
+        return []
+    return [f"render: {r['frames_per_s']:.1f} frames/s at {r['width']}x{r['height']} "
+            f"with overlays, encoding included ({r['frames']} frames)"]
+
+
+def _memory_summary(mem: dict[str, Any]) -> list[str]:
+    disk = f"log {mem['log_file_bytes_per_min'] / 1e6:.2f} MB per simulated minute on disk"
+    peak = f"peak memory +{mem['peak_memory_bytes_per_min'] / 1e6:.1f} MB per simulated minute"
+    hour = f"a 1-hour kinematic episode ~{mem['one_hour_peak_estimate_bytes'] / 1e9:.2f} GB peak"
+    return [f"memory: {disk}, {peak}; {hour}"]
+
+
+def _sweep_summary(w: dict[str, Any]) -> list[str]:
+    return [f"sweep: {w['episodes_per_s_1_worker']:.2f} episodes/s with 1 worker, "
+            f"{w['episodes_per_s_all_workers']:.2f} with {w['workers']} "
+            f"(x{w['speedup']:.2f}); {w['episodes']} episodes of "
+            f"{w['episode_duration_s']:g} s"]
+
+
+#: The summary lines of each benchmark's figures, in the order they are printed.
+_SUMMARIES: dict[str, Callable[[dict[str, Any]], list[str]]] = {
+    "controller": _controller_summary,
+    "kinematic": _kinematic_summary,
+    "mujoco": _mujoco_summary,
+    "render": _render_summary,
+    "memory": _memory_summary,
+    "sweep": _sweep_summary,
+}
 
 
 def bench_command(json_path: str | None, quick: bool, quiet: bool = False) -> int:

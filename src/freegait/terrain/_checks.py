@@ -7,7 +7,7 @@ allowed values, and returns the value converted to a plain Python type so that
 
 from __future__ import annotations
 
-import math
+from typing import Any
 
 from freegait import validation
 from freegait.errors import ConfigError
@@ -16,19 +16,11 @@ from freegait.errors import ConfigError
 MAX_TABLE_SIDE = 4096
 
 
-def check_real(
-    name: str,
-    value: object,
-    *,
-    lo: float = -math.inf,
-    hi: float = math.inf,
-    lo_open: bool = False,
-    hi_open: bool = False,
-) -> float:
+def check_real(name: str, value: object, **bounds: Any) -> float:
     """Return ``value`` as a finite float inside the interval, else raise ``ConfigError``
-    naming ``terrain.<name>`` (the validation toolkit's rule and wording)."""
-    return validation.real(value, f"terrain.{name}", lo=lo, hi=hi, lo_open=lo_open,
-                           hi_open=hi_open)
+    naming ``terrain.<name>``: :func:`freegait.validation.real` (``bounds``: its ``lo``,
+    ``hi``, ``lo_open``, ``hi_open``) under the terrain's prefix."""
+    return validation.real(value, f"terrain.{name}", **bounds)
 
 
 def check_int(name: str, value: object, *, lo: int = 0) -> int:
