@@ -118,30 +118,15 @@ class RobotModel:
             self._check_reachable_batch(arrays)
             return
         refs = ws.centre
-        for i, leg in enumerate(self.legs):
-            name = f"legs.{leg.geometry.name}"
-            if refs[i, 2] >= leg.geometry.mount_in_body[2]:
-                raise RobotModelError(
-                    f"{name}.reference", "the reference foot must lie below the leg's mount"
-                )
-            _, ok = arrays.ik(refs)
-            if not ok[i]:
-                raise RobotModelError(
-                    f"{name}.reference",
-                    "the leg cannot reach its reference position (it cannot reach the ground)",
-                )
-            samples = ws.boundary_samples(i)
-            for point in samples:
+        _, ref_ok = arrays.ik(refs)
+        for i in range(self.n_legs):
+            self._check_reference(i, bool(ref_ok[i]))
+            for point in ws.boundary_samples(i):
                 trial = refs.copy()
                 trial[i] = point
                 _, ok = arrays.ik(trial)
                 if not ok[i]:
-                    raise RobotModelError(
-                        f"{name}.workspace",
-                        "workspace not reachable by the leg at "
-                        f"({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}) m in the body frame; "
-                        "shrink workspace_radius/below/above or move the reference",
-                    )
+                    raise self._unreachable(i, point)
         self._check_neighbours()
 
     def _check_reachable_batch(self, arrays: ChainArrays) -> None:
@@ -153,26 +138,30 @@ class RobotModel:
             trial[:, i] = pts
         _, ref_ok = arrays.ik(refs)
         _, ok = arrays.ik(trial)
-        for i, leg in enumerate(self.legs):
-            name = f"legs.{leg.geometry.name}"
-            if refs[i, 2] >= leg.geometry.mount_in_body[2]:
-                raise RobotModelError(
-                    f"{name}.reference", "the reference foot must lie below the leg's mount"
-                )
-            if not ref_ok[i]:
-                raise RobotModelError(
-                    f"{name}.reference",
-                    "the leg cannot reach its reference position (it cannot reach the ground)",
-                )
+        for i in range(self.n_legs):
+            self._check_reference(i, bool(ref_ok[i]))
             if not ok[:, i].all():
-                point = samples[i][int(np.argmin(ok[:, i]))]
-                raise RobotModelError(
-                    f"{name}.workspace",
-                    "workspace not reachable by the leg at "
-                    f"({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}) m in the body frame; "
-                    "shrink workspace_radius/below/above or move the reference",
-                )
+                raise self._unreachable(i, samples[i][int(np.argmin(ok[:, i]))])
         self._check_neighbours()
+
+    def _check_reference(self, i: int, reachable: bool) -> None:
+        """Leg ``i``'s reference foot lies below its mount and within reach."""
+        geometry = self.legs[i].geometry
+        field = f"legs.{geometry.name}.reference"
+        if self.workspaces.centre[i, 2] >= geometry.mount_in_body[2]:
+            raise RobotModelError(field, "the reference foot must lie below the leg's mount")
+        if not reachable:
+            raise RobotModelError(
+                field, "the leg cannot reach its reference position (it cannot reach the ground)"
+            )
+
+    def _unreachable(self, i: int, point: Array) -> RobotModelError:
+        return RobotModelError(
+            f"legs.{self.legs[i].geometry.name}.workspace",
+            "workspace not reachable by the leg at "
+            f"({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}) m in the body frame; "
+            "shrink workspace_radius/below/above or move the reference",
+        )
 
     def _check_neighbours(self) -> None:
         ws, refs = self.workspaces, self.workspaces.centre
