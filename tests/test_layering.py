@@ -17,7 +17,8 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = SRC / "freegait"
 
-#: What the controller may import: the neutral interface and the robot's own description.
+#: What the controller may import: the neutral interface and the robot's own description
+#: (and the field readers that check its configuration, which load nothing but the errors).
 CONTROLLER_MAY_IMPORT = (
     "freegait.interface",
     "freegait.robot",
@@ -25,6 +26,7 @@ CONTROLLER_MAY_IMPORT = (
     "freegait.geometry",
     "freegait.stability",
     "freegait.errors",
+    "freegait.validation",
     "freegait.controller",
 )
 
@@ -150,3 +152,9 @@ def test_interface_depends_on_neither_side() -> None:
     loaded = reachable("freegait.interface")
     assert not [m for m in loaded if _within(m, "freegait.controller")]
     assert not [m for m in loaded if _within(m, "freegait.sim")]
+
+
+def test_the_validation_toolkit_loads_only_the_errors() -> None:
+    assert reachable("freegait.validation") - {"freegait"} == {
+        "freegait.validation", "freegait.errors"
+    }

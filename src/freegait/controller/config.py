@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
 
+from freegait import validation
 from freegait.controller.periodic import validate_gait
 from freegait.errors import ConfigError
 
 BALANCE_MODES = ("trajectory", "free")
+#: Whole-number fields (counts), each >= 1.
+_COUNTS = ("search_rings", "swing_budget_refusals", "catch_budget")
+#: Number fields that may be 0, with the unit their message names; every other number
+#: field must be > 0.
+_NON_NEGATIVE = {"duty_delay": "", "min_step": "", "lag_tolerance": "", "contact_off_time": "",
+                 "stability_margin": "m", "min_margin": "m"}
+#: Fields checked together by :func:`~freegait.controller.periodic.validate_gait`.
+_GAIT_FIELDS = ("gait", "duty_factor")
 
 
 @dataclass(frozen=True)
@@ -105,43 +113,7 @@ class ControllerConfig:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            value = getattr(self, f.name)
-            name = f"controller.{f.name}"
-            if f.name == "balance":
-                if value not in BALANCE_MODES:
-                    raise ConfigError(
-                        name, f"must be one of {', '.join(BALANCE_MODES)}, got {value!r}"
-                    )
-                continue
-            if f.name in ("gait", "duty_factor"):
-                continue
-            if f.name == "body_height" and value is None:
-                continue
-            if f.name in ("search_rings", "swing_budget_refusals", "catch_budget"):
-                if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-                    raise ConfigError(name, f"must be an integer >= 1, got {value!r}")
-                continue
-            if f.name == "use_gyro":
-                if not isinstance(value, bool):
-                    raise ConfigError(name, f"must be true or false, got {value!r}")
-                continue
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, (int, float))
-                or not math.isfinite(value)
-            ):
-                raise ConfigError(name, f"must be a finite number, got {value!r}")
-            if f.name in ("duty_delay", "min_step", "lag_tolerance", "contact_off_time"):
-                if value < 0:
-                    raise ConfigError(name, f"must be >= 0, got {value!r}")
-            elif f.name == "stroke_fraction":
-                if not 0 < value <= 1:
-                    raise ConfigError(name, f"must be in (0, 1], got {value!r}")
-            elif f.name in ("stability_margin", "min_margin"):
-                if value < 0:
-                    raise ConfigError(name, f"must be >= 0 m, got {value!r}")
-            elif value <= 0:
-                raise ConfigError(name, f"must be > 0, got {value!r}")
+            _check_field(f.name, getattr(self, f.name))
         validate_gait(self.gait, self.duty_factor)
         if self.min_margin > self.stability_margin:
             raise ConfigError(
@@ -153,3 +125,23 @@ class ControllerConfig:
     @classmethod
     def field_names(cls) -> tuple[str, ...]:
         return tuple(f.name for f in fields(cls))
+
+
+def _check_field(name: str, value: object) -> None:
+    """Refuse a bad value of one field with a :class:`ConfigError` naming
+    ``controller.<name>`` and what is allowed (values are kept as given)."""
+    field = f"controller.{name}"
+    if name in _GAIT_FIELDS or (name == "body_height" and value is None):
+        return
+    if name == "balance":
+        validation.choice(value, field, BALANCE_MODES)
+    elif name in _COUNTS:
+        validation.integer(value, field, lo=1)
+    elif name == "use_gyro":
+        validation.boolean(value, field)
+    elif name == "stroke_fraction":
+        validation.real(value, field, lo=0.0, hi=1.0, lo_open=True)
+    elif name in _NON_NEGATIVE:
+        validation.real(value, field, lo=0.0, unit=_NON_NEGATIVE[name])
+    else:
+        validation.real(value, field, lo=0.0, lo_open=True)

@@ -19,12 +19,12 @@ has on the ground at a lift have touched down (see ``periodic_rule.py``).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from freegait import validation
 from freegait.errors import ConfigError
 
 Array = NDArray[np.float64]
@@ -152,20 +152,12 @@ class PeriodicGait:
 
 def validate_gait(gait: str, duty_factor: float | None) -> None:
     """Check the gait fields of a controller configuration."""
-    if gait not in GAITS:
-        raise ConfigError("controller.gait", f"must be one of {', '.join(GAITS)}, got {gait!r}")
+    validation.choice(gait, "controller.gait", GAITS)
     if duty_factor is None:
         return
     if gait not in DUTY_GAITS:
         raise ConfigError(
             "controller.duty_factor", f"applies only to gait = {' or '.join(DUTY_GAITS)}"
         )
-    if (
-        isinstance(duty_factor, bool)
-        or not isinstance(duty_factor, (int, float))
-        or not math.isfinite(duty_factor)
-        or not WAVE_MIN_DUTY <= duty_factor < 1.0
-    ):
-        raise ConfigError(
-            "controller.duty_factor", f"must be in [{WAVE_MIN_DUTY}, 1), got {duty_factor!r}"
-        )
+    validation.real(duty_factor, "controller.duty_factor", lo=WAVE_MIN_DUTY, hi=1.0,
+                    hi_open=True)
