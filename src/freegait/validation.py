@@ -310,13 +310,14 @@ def with_degrees(names: Iterable[str], angles: Iterable[str]) -> tuple[str, ...]
 
 
 def read_toml(
-    path: Path, what: str, *, error: type[ConfigError] = ConfigError
+    path: Path, what: str, *, file_kind: str = "file", error: type[ConfigError] = ConfigError
 ) -> tuple[str, dict[str, Any]]:
-    """The text and parsed content of a TOML file; every failure is one ``error`` on ``what``."""
+    """The text and parsed content of a TOML file; every failure is one ``error`` on ``what``
+    (a missing file is called a ``file_kind``: ``no such robot file: ...``)."""
     try:
         source = path.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise error(what, f"no such file: {path}") from None
+        raise error(what, f"no such {file_kind}: {path}") from None
     except IsADirectoryError:
         raise error(what, f"is a directory, not a TOML file: {path}") from None
     except (OSError, UnicodeDecodeError) as exc:

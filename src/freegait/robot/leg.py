@@ -9,22 +9,20 @@ down). In the leg plane the foot is at horizontal distance
 
 from __future__ import annotations
 
-import math
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from freegait import validation
 from freegait.errors import RobotModelError
 
 Array = NDArray[np.float64]
 
 
-def _finite(field: str, value: float, positive: bool = False) -> None:
-    if not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise RobotModelError(field, f"must be a finite number, got {value!r}")
-    if positive and value <= 0:
-        raise RobotModelError(field, f"must be > 0, got {value!r}")
+#: The validation toolkit's number reader, raising :class:`RobotModelError`.
+_real = functools.partial(validation.real, error=RobotModelError)
 
 
 @dataclass(frozen=True)
@@ -57,17 +55,15 @@ class LegGeometry:
         if len(self.mount_in_body) != 3:
             raise RobotModelError(f"{field}.mount", "must be [x, y, z] in m")
         for k, v in zip("xyz", self.mount_in_body, strict=True):
-            _finite(f"{field}.mount.{k}", v)
-        _finite(f"{field}.yaw", self.mount_yaw)
+            _real(v, f"{field}.mount.{k}")
+        _real(self.mount_yaw, f"{field}.yaw")
         for attr in ("coxa", "femur", "tibia"):
-            _finite(f"{field}.{attr}", getattr(self, attr), positive=True)
+            _real(getattr(self, attr), f"{field}.{attr}", lo=0.0, lo_open=True)
         for attr in ("coxa_mass", "femur_mass", "tibia_mass"):
-            _finite(f"{field}.{attr}", getattr(self, attr))
-            if getattr(self, attr) < 0:
-                raise RobotModelError(f"{field}.{attr}", "must be >= 0 kg")
+            _real(getattr(self, attr), f"{field}.{attr}", lo=0.0, unit="kg")
         for i in range(3):
-            _finite(f"{field}.q_min[{i}]", self.q_min[i])
-            _finite(f"{field}.q_max[{i}]", self.q_max[i])
+            _real(self.q_min[i], f"{field}.q_min[{i}]")
+            _real(self.q_max[i], f"{field}.q_max[{i}]")
             if not self.q_min[i] < self.q_max[i]:
                 raise RobotModelError(f"{field}.q_min", f"joint {i}: q_min must be < q_max")
 

@@ -29,13 +29,13 @@ from __future__ import annotations
 import functools
 import math
 import sys
-import tomllib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from freegait import validation
 from freegait.errors import RobotModelError
 from freegait.robot.builtin import BUILTIN_ROBOTS, builtin_robot
 from freegait.robot.description import MJCF_SUFFIXES, URDF_SUFFIXES
@@ -74,62 +74,33 @@ def _err(field: str, message: str) -> RobotModelError:
     return RobotModelError(f"{_PREFIX}.{field}" if field else _PREFIX, message)
 
 
-def _check_keys(table: Mapping[str, Any], allowed: tuple[str, ...], where: str) -> None:
-    for key in table:
-        if key not in allowed:
-            field = f"{where}.{key}" if where else key
-            raise _err(field, f"unknown field; allowed: {', '.join(allowed)}")
-
-
-def _number(value: Any, field: str, *, positive: bool = False, non_negative: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise _err(field, f"must be a finite number, got {value!r}")
-    if positive and value <= 0:
-        raise _err(field, f"must be > 0, got {value!r}")
-    if non_negative and value < 0:
-        raise _err(field, f"must be >= 0, got {value!r}")
-    return float(value)
-
-
-def _triple(value: Any, field: str) -> tuple[float, float, float]:
-    if not isinstance(value, (list, tuple)) or len(value) != 3:
-        raise _err(field, f"must be a list of 3 numbers, got {value!r}")
-    a, b, c = (_number(v, f"{field}[{k}]") for k, v in enumerate(value))
+def _triple(fields: validation.Fields, name: str) -> tuple[float, float, float]:
+    a, b, c = fields.vector(name, 3)
     return (a, b, c)
 
 
-def _table(value: Any, field: str) -> Mapping[str, Any]:
-    if not isinstance(value, Mapping):
-        raise _err(field, f"must be a table, got {value!r}")
-    return value
-
-
-def _leg_value(name: str, value: Any, field: str) -> Any:
+def _leg_value(fields: validation.Fields, name: str) -> Any:
+    """One leg parameter of a leg or of ``[leg_defaults]``: joint limits [rad], masses [kg]
+    and ``reach`` [m] >= 0, lengths [m] > 0."""
     if name in ("q_min", "q_max"):
-        return _triple(value, field)
+        return _triple(fields, name)
     if name.endswith("_mass") or name == "reach":
-        return _number(value, field, non_negative=True)
-    return _number(value, field, positive=True)
+        return fields.real(name, lo=0.0)
+    return fields.real(name, lo=0.0, lo_open=True)
 
 
 def robot_from_dict(data: Mapping[str, Any], default_name: str = "robot") -> RobotModel:
     """Build a :class:`RobotModel` from the parsed contents of a robot TOML file."""
-    _check_keys(data, _TOP_KEYS, "")
-    name = data.get("name", default_name)
-    if not isinstance(name, str) or not name:
-        raise _err("name", f"must be a non-empty string, got {name!r}")
-
+    top = validation.Fields(data, _PREFIX, _TOP_KEYS, error=RobotModelError)
+    name = top.text("name", default_name)
+    body_table = top.table("body", BODY_DEFAULTS)
     body = dict(BODY_DEFAULTS)
-    body_table = _table(data.get("body", {}), "body")
-    _check_keys(body_table, tuple(BODY_DEFAULTS), "body")
-    for key, value in body_table.items():
-        body[key] = _number(value, f"body.{key}", positive=True)
-
+    for key in body_table.data:
+        body[key] = body_table.real(key, lo=0.0, lo_open=True)
+    default_table = top.table("leg_defaults", LEG_DEFAULTS)
     defaults = dict(LEG_DEFAULTS)
-    default_table = _table(data.get("leg_defaults", {}), "leg_defaults")
-    _check_keys(default_table, tuple(LEG_DEFAULTS), "leg_defaults")
-    for key, value in default_table.items():
-        defaults[key] = _leg_value(key, value, f"leg_defaults.{key}")
+    for key in default_table.data:
+        defaults[key] = _leg_value(default_table, key)
 
     legs_raw = data.get("legs")
     if not isinstance(legs_raw, list) or not legs_raw:
@@ -173,27 +144,20 @@ def _renamed(exc: RobotModelError, leg_index: Mapping[str, int]) -> RobotModelEr
 
 
 def _leg_spec(i: int, raw: Any, defaults: Mapping[str, Any]) -> LegSpec:
-    where = f"legs[{i}]"
-    leg = _table(raw, where)
-    _check_keys(leg, _LEG_KEYS, where)
-    name = leg.get("name")
-    if not isinstance(name, str) or not name:
-        raise _err(f"{where}.name", f"must be a non-empty string, got {name!r}")
+    leg = validation.Fields(raw, f"{_PREFIX}.legs[{i}]", _LEG_KEYS, error=RobotModelError)
+    name = leg.text("name")
     if "mount" not in leg:
-        raise _err(f"{where}.mount", f"leg {name}: missing; give [x, y, z] in m")
-    mount = _triple(leg["mount"], f"{where}.mount")
+        raise _err(f"legs[{i}].mount", f"leg {name}: missing; give [x, y, z] in m")
+    mount = _triple(leg, "mount")
     if ("yaw" in leg) == ("yaw_deg" in leg):
-        raise _err(f"{where}.yaw", f"leg {name}: give exactly one of yaw [rad] or yaw_deg [deg]")
-    if "yaw" in leg:
-        yaw = _number(leg["yaw"], f"{where}.yaw")
-    else:
-        yaw = math.radians(_number(leg["yaw_deg"], f"{where}.yaw_deg"))
+        raise _err(f"legs[{i}].yaw", f"leg {name}: give exactly one of yaw [rad] or yaw_deg [deg]")
+    yaw = leg.real("yaw") if "yaw" in leg else math.radians(leg.real("yaw_deg"))
     p = dict(defaults)
     for key in LEG_DEFAULTS:
         if key in leg:
-            p[key] = _leg_value(key, leg[key], f"{where}.{key}")
+            p[key] = _leg_value(leg, key)
     if "reference" in leg:
-        reference = _triple(leg["reference"], f"{where}.reference")
+        reference = _triple(leg, "reference")
     else:
         reference = (
             mount[0] + p["reach"] * math.cos(yaw),
@@ -231,16 +195,8 @@ def load_robot(path: str | Path) -> RobotModel:
     p = Path(path)
     if p.suffix.lower() in URDF_SUFFIXES + MJCF_SUFFIXES:
         return load_description(p)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise _err("model", f"no such robot file: {p}") from None
-    except OSError as exc:
-        raise _err("model", f"cannot read robot file {p}: {exc.strerror}") from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise _err("model", f"invalid TOML in {p}: {exc}") from None
+    _, data = validation.read_toml(p, f"{_PREFIX}.model", file_kind="robot file",
+                                   error=RobotModelError)
     return robot_from_dict(data, default_name=p.stem)
 
 
