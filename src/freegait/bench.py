@@ -257,10 +257,10 @@ def _controller_summary(c: dict[str, Any]) -> list[str]:
 
 
 def _kinematic_summary(k: dict[str, Any]) -> list[str]:
-    return [f"kinematic simulator: {k['ticks_per_s']:.0f} ticks/s whole loop "
-            f"({k['real_time_factor']:.1f}x real time); simulator alone "
-            f"{_spread(k['sim_cost_per_tick'])}; controller "
-            f"{100 * k['controller_share']:.0f} % of the wall time"]
+    loop = f"{k['ticks_per_s']:.0f} ticks/s whole loop ({k['real_time_factor']:.1f}x real time)"
+    share = f"controller {100 * k['controller_share']:.0f} % of the wall time"
+    return [f"kinematic simulator: {loop}; simulator alone {_spread(k['sim_cost_per_tick'])}; "
+            f"{share}"]
 
 
 def _mujoco_summary(j: dict[str, Any]) -> list[str]:
@@ -294,10 +294,9 @@ def _memory_summary(mem: dict[str, Any]) -> list[str]:
 
 
 def _sweep_summary(w: dict[str, Any]) -> list[str]:
-    return [f"sweep: {w['episodes_per_s_1_worker']:.2f} episodes/s with 1 worker, "
-            f"{w['episodes_per_s_all_workers']:.2f} with {w['workers']} "
-            f"(x{w['speedup']:.2f}); {w['episodes']} episodes of "
-            f"{w['episode_duration_s']:g} s"]
+    rates = (f"{w['episodes_per_s_1_worker']:.2f} episodes/s with 1 worker, "
+             f"{w['episodes_per_s_all_workers']:.2f} with {w['workers']} (x{w['speedup']:.2f})")
+    return [f"sweep: {rates}; {w['episodes']} episodes of {w['episode_duration_s']:g} s"]
 
 
 #: The summary lines of each benchmark's figures, in the order they are printed.

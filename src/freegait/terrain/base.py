@@ -182,6 +182,11 @@ class Terrain(ABC):
         """Assign on a frozen instance (normalised fields and cached tables)."""
         object.__setattr__(self, name, value)
 
+    def _set_all(self, **values: Any) -> None:
+        """:meth:`_set` each of ``values`` by name."""
+        for name, value in values.items():
+            self._set(name, value)
+
     # -- to implement ------------------------------------------------------------------
     @abstractmethod
     def _surface(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -156,8 +156,7 @@ class SteppingStonesTerrain(_LatticeTerrain):
         g = check_real("gap", self.gap, lo=0.0)
         jit = check_real("jitter", self.jitter, lo=0.0, hi=g / 2.0)
         miss = check_real("missing", self.missing, lo=0.0, hi=1.0, hi_open=True)
-        for name, v in (("stone", s), ("gap", g), ("jitter", jit), ("missing", miss)):
-            self._set(name, v)
+        self._set_all(stone=s, gap=g, jitter=jit, missing=miss)
         p = s + g
         n = table_side("stone", self.period, p)
         rng = np.random.default_rng(self.seed)

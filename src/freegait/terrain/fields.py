@@ -73,13 +73,7 @@ class RoughTerrain(Terrain):
         lam = check_real("wavelength", self.wavelength, lo=0.0, lo_open=True)
         seed = check_int("seed", self.seed)
         period = check_real("period", self.period, lo=2.0 * lam)
-        for name, v in (
-            ("amplitude", amp),
-            ("wavelength", lam),
-            ("seed", seed),
-            ("period", period),
-        ):
-            self._set(name, v)
+        self._set_all(amplitude=amp, wavelength=lam, seed=seed, period=period)
         n = max(8, math.ceil(period * ROUGH_NODES_PER_WAVELENGTH / lam))
         if n > MAX_TABLE_SIDE:
             raise ConfigError(
