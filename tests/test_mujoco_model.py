@@ -15,6 +15,7 @@ from freegait.errors import ConfigError  # noqa: E402
 from freegait.robot import builtin_robot  # noqa: E402
 from freegait.sim.mujoco_model import COLLISION_GROUP, PhysicsParams, build_model  # noqa: E402
 from freegait.terrain import make_terrain  # noqa: E402
+from joint_samples import random_joints  # noqa: E402
 
 ROBOTS = ("hexapod", "octopod", "quadruped")
 SMALL = (-1.0, 1.0, -1.0, 1.0)
@@ -56,9 +57,7 @@ def test_foot_sites_match_robot_fk(name):
     m = build_model(robot, make_terrain("flat"), region=SMALL)
     d = mujoco.MjData(m)
     rng = np.random.default_rng(3)
-    arr = robot.leg_arrays
-    for _ in range(20):
-        q = arr.q_min + rng.random(arr.q_min.shape) * (arr.q_max - arr.q_min)
+    for q in random_joints(robot, 20, seed=13):
         d.qpos[:3] = rng.normal(size=3)
         quat = rng.normal(size=4)
         d.qpos[3:7] = quat / np.linalg.norm(quat)
@@ -69,7 +68,8 @@ def test_foot_sites_match_robot_fk(name):
         feet = np.array([d.site(f"{leg.geometry.name}_foot").xpos for leg in robot.legs])
         np.testing.assert_allclose((feet - p) @ R, robot.fk(q), atol=1e-9)
         knees = np.array([d.body(f"{leg.geometry.name}_tibia").xpos for leg in robot.legs])
-        np.testing.assert_allclose((knees - p) @ R, arr.joint_points(q)[:, 2], atol=1e-9)
+        knees_fk = robot.leg_arrays.joint_points(q)[:, 2]
+        np.testing.assert_allclose((knees - p) @ R, knees_fk, atol=1e-9)
 
 
 def _ray_heights(m, xs, ys):
@@ -165,10 +165,7 @@ def test_imported_model_has_its_masses_meshes_and_servo_limits(phantomx):
 def test_imported_foot_sites_match_robot_fk(phantomx):
     m = build_model(phantomx, make_terrain("flat"), region=SMALL)
     d = mujoco.MjData(m)
-    rng = np.random.default_rng(4)
-    arr = phantomx.leg_arrays
-    for _ in range(10):
-        q = arr.q_min + rng.random(arr.q_min.shape) * (arr.q_max - arr.q_min)
+    for q in random_joints(phantomx, 10, seed=4):
         _set_joints(m, d, phantomx, q)
         d.qpos[:7] = [0, 0, 0, 1, 0, 0, 0]
         mujoco.mj_kinematics(m, d)

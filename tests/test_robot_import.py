@@ -14,6 +14,7 @@ from freegait.robot import builtin_robot  # noqa: E402
 from freegait.robot.imported import load_description  # noqa: E402
 from freegait.robot.loader import resolve_robot  # noqa: E402
 from freegait.robot.urdf_export import write_urdf  # noqa: E402
+from joint_samples import random_joints  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
 PHANTOMX = Path(__file__).parents[2] / "shared/robots/phantomx/urdf/phantomx.urdf"
@@ -48,19 +49,19 @@ def _mujoco_feet(robot, q):
     return np.array(feet)
 
 
-@pytest.mark.parametrize("which", ["phantomx", "mjcf"])
-def test_fk_matches_mujoco_kinematics(which, request):
-    robot = request.getfixturevalue(which)
-    arr = robot.leg_arrays
-    rng = np.random.default_rng(5)
-    for _ in range(20):
-        q = arr.q_min + rng.random(arr.q_min.shape) * (arr.q_max - arr.q_min)
-        np.testing.assert_allclose(robot.fk(q), _mujoco_feet(robot, q), atol=1e-9)
+@pytest.fixture(params=["phantomx", "mjcf"])
+def described(request):
+    """Each robot read from a description: the PhantomX URDF and the MJCF hexapod."""
+    return request.getfixturevalue(request.param)
 
 
-@pytest.mark.parametrize("which", ["phantomx", "mjcf"])
-def test_ik_inverts_fk_inside_the_workspaces(which, request):
-    robot = request.getfixturevalue(which)
+def test_fk_matches_mujoco_kinematics(described):
+    for q in random_joints(described, 20, seed=5):
+        np.testing.assert_allclose(described.fk(q), _mujoco_feet(described, q), atol=1e-9)
+
+
+def test_ik_inverts_fk_inside_the_workspaces(described):
+    robot = described
     ws = robot.workspaces
     rng = np.random.default_rng(2)
     for _ in range(20):
@@ -149,10 +150,7 @@ def test_builtin_round_trip_through_urdf(name, tmp_path):
     back = load_description(path)
     assert back.leg_names == robot.leg_names
     assert back.total_mass == pytest.approx(robot.total_mass, rel=1e-12)
-    arr = robot.leg_arrays
-    rng = np.random.default_rng(7)
-    for _ in range(20):
-        q = arr.q_min + rng.random(arr.q_min.shape) * (arr.q_max - arr.q_min)
+    for q in random_joints(robot, 20, seed=7):
         np.testing.assert_allclose(back.fk(q), robot.fk(q), atol=1e-9)
         np.testing.assert_allclose(back.com_in_body(q), robot.com_in_body(q), atol=1e-9)
     q, ok = robot.ik(robot.references_in_body)

@@ -21,21 +21,14 @@ from freegait.sweep import SweepInterruptedError, engines, load_sweep, run_sweep
 from freegait.sweep.grid import axis_probes, expand
 from freegait.sweep.store import EPISODES_FILE, read_jsonl
 from freegait.sweep.summary import bootstrap_median, wilson_interval
+from sweep_texts import base
 
 ROOT = Path(__file__).resolve().parents[1]
 
 #: 4 densities x 25 terrains x 2 command lists = 200 tiny episodes (15 ticks each).
 SWEEP_200 = """
 name = "tiny200"
-[base]
-duration = 0.3
-control_dt = 0.02
-[base.terrain]
-kind = "forbidden_cells"
-[[base.commands]]
-t = 0
-radius = inf
-[axes]
+""" + base(0.3, control_dt=0.02, terrain="forbidden_cells") + """[axes]
 "terrain.density" = [0.0, 0.2, 0.4, 0.5]
 "terrain.seed" = { range = [0, 25] }
 "commands" = [[{ t = 0, radius = inf }], [{ t = 0, radius = 0.4 }]]
@@ -46,16 +39,7 @@ distance_m = 0.02
 """
 
 #: 40 episodes, a little longer each, for the kill-and-resume test.
-SWEEP_40 = """
-[base]
-duration = 1.0
-control_dt = 0.02
-[base.terrain]
-kind = "forbidden_cells"
-[[base.commands]]
-t = 0
-radius = inf
-[axes]
+SWEEP_40 = base(1.0, control_dt=0.02, terrain="forbidden_cells") + """[axes]
 "controller.duty_delay" = [0.0, 0.1]
 "terrain.seed" = "range(20)"
 [success]
@@ -281,15 +265,7 @@ def test_bootstrap_interval_contains_the_median_and_is_seeded() -> None:
 
 #: 100 x 100 x 100 = 10^6 grid points, each value valid on its own.
 SPEEDS = ", ".join(repr(0.05 + 0.001 * i) for i in range(100))
-SWEEP_MILLION = f"""
-[base]
-duration = 0.1
-[base.terrain]
-kind = "rough"
-[[base.commands]]
-t = 0
-radius = inf
-[axes]
+SWEEP_MILLION = base(0.1, terrain="rough") + f"""[axes]
 "terrain.seed" = {{ range = 100 }}
 "controller.speed" = {{ values = [{SPEEDS}] }}
 "initial.seed" = {{ range = 100 }}
@@ -328,12 +304,7 @@ def test_a_million_points_start_after_checking_each_axis_value_once(
 
 
 def test_a_bad_combination_of_good_values_is_an_episode_error(tmp_path: Path) -> None:
-    text = """
-[base]
-[[base.commands]]
-t = 0
-radius = inf
-[axes]
+    text = base() + """[axes]
 duration = [0.1, 0.005]
 control_dt = [0.001, 0.01]
 """

@@ -12,16 +12,9 @@ from freegait import cli
 from freegait.sweep import load_sweep
 from freegait.sweep.grid import apply_values, build_scenarios, expand
 from freegait.sweep.spec import SweepError
+from sweep_texts import base
 
-BASE = """
-[base]
-duration = 0.5
-[base.terrain]
-kind = "forbidden_cells"
-[[base.commands]]
-t = 0
-radius = inf
-"""
+BASE = base(0.5, terrain="forbidden_cells")
 
 
 def sweep_text(axes: str, extra: str = "") -> str:

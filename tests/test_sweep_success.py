@@ -5,18 +5,14 @@ from __future__ import annotations
 from freegait.sweep import load_sweep
 from freegait.sweep.grid import expand
 from freegait.sweep.summary import summarize, summary_markdown
+from sweep_texts import base
 
 SWEEP = """
 [success]
 distance_m = 0.2
 no_fall = false
 not_stalled = false
-[base]
-duration = 0.5
-[[base.commands]]
-t = 0
-radius = inf
-[axes]
+""" + base(0.5) + """[axes]
 "terrain.seed" = { range = 4 }
 """
 
