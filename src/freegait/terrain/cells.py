@@ -80,8 +80,7 @@ class ForbiddenCellsTerrain(_LatticeTerrain):
         super().__post_init__()
         c = check_real("cell", self.cell, lo=0.0, lo_open=True)
         d = check_real("density", self.density, lo=0.0, hi=1.0, hi_open=True)
-        self._set("cell", c)
-        self._set("density", d)
+        self._set_all(cell=c, density=d)
         n = table_side("cell", self.period, c)
         tile = n * c
         rng = np.random.default_rng(self.seed)
