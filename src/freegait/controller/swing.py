@@ -21,6 +21,17 @@ from freegait.geometry import transform_points
 Array = NDArray[np.float64]
 
 
+#: A swinging foot this far [m] below both its lift-off point and its target is in a hole.
+HOLE_DEPTH_M = 0.01
+#: A touching foot is pressed this far [m] below where it first sensed contact while the
+#: touch-down is confirmed (it loads the foothold, so a rim gives way now, not later).
+PRELOAD_M = 0.002
+#: A touch-down is confirmed once contact has held this long [s] ...
+CONFIRM_TIME_S = 0.05
+#: ... and the foot has not sunk more than this [m] below where it first touched.
+SINK_LIMIT_M = 0.01
+
+
 class SwingPhase(Enum):
     LIFT = "lift"
     TRANSFER = "transfer"
@@ -63,6 +74,9 @@ class Swing:
         age: time [s] since lift-off.
         catches: times the catch reflex lowered this swing.
         aborting: the swing gave up its search and returns to its lift-off point.
+        contact_z: height [m] (body frame) where the lowering foot first sensed contact,
+            while the touch-down is being confirmed; None before.
+        contact_time: time [s] the contact has held since then.
     """
 
     foot: Array
@@ -79,6 +93,8 @@ class Swing:
     age: float = 0.0
     catches: int = 0
     aborting: bool = False
+    contact_z: float | None = None
+    contact_time: float = 0.0
 
     def set_phase(self, phase: SwingPhase) -> None:
         self.phase = phase
@@ -104,9 +120,22 @@ class Swing:
 
         It is fixed on the ground, so in the body frame it moves like the supporting feet.
         The foot itself, the intended AEP and the candidates are body-frame targets; refused
-        spots are kept in the odometry frame and need no update.
+        spots are kept in the odometry frame and need no update. A foot that has gone down
+        into a hole (below both its lift-off point and its target by ``HOLE_DEPTH_M``) is
+        held where it is on the ground while it is lowered or lifted out, so the body's
+        motion does not drag it against the hole's wall.
         """
         self.liftoff = transform_points(feet_transform, self.liftoff)
+        if self.in_hole():
+            self.foot[:2] = transform_points(feet_transform, self.foot)[:2]
+
+    def in_hole(self) -> bool:
+        """The foot is below any ground it expected, going down or climbing out."""
+        vertical = self.phase is SwingPhase.LOWER or (
+            self.phase is SwingPhase.LIFT and self.retrying
+        )
+        floor = min(float(self.liftoff[2]), float(self.target[2])) - HOLE_DEPTH_M
+        return vertical and float(self.foot[2]) < floor
 
 
 @dataclass(frozen=True)
@@ -160,11 +189,15 @@ def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
             swing.set_phase(SwingPhase.TRANSFER)
     at_bottom = swing.phase is SwingPhase.LOWER and foot[2] <= limits.bottom_z[leg] + 1e-9
     if swing.phase is SwingPhase.LOWER:
-        foot[2] = max(foot[2] - limits.vertical_speed * dt, limits.bottom_z[leg])
+        floor = limits.bottom_z[leg]
+        if swing.contact_z is not None:
+            # Touching: press only a little below the contact while it is confirmed.
+            floor = max(floor, swing.contact_z - PRELOAD_M)
+        foot[2] = max(foot[2] - limits.vertical_speed * dt, floor)
     moves = (
         swing.phase is not SwingPhase.LIFT if swing.retrying else swing.elapsed > limits.xy_start
     )
-    if moves:
+    if moves and not swing.in_hole():
         delta = swing.target[:2] - foot[:2]
         dist = float(np.hypot(*delta))
         time_left = limits.xy_end - swing.elapsed + dt
