@@ -21,7 +21,6 @@ Contacts and integration
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Sequence
 
@@ -31,7 +30,7 @@ if not os.environ.get("DISPLAY"):
 
 import mujoco
 
-from freegait.errors import ConfigError
+from freegait import validation
 from freegait.robot.model import RobotModel
 from freegait.sim.mujoco_import import add_imported_robot
 from freegait.sim.mujoco_params import PhysicsParams
@@ -74,8 +73,7 @@ def build_spec(
 ) -> mujoco.MjSpec:
     """The :class:`mujoco.MjSpec` of ``robot`` on ``terrain`` (see :func:`build_model`)."""
     p = params if params is not None else PhysicsParams()
-    if not isinstance(physics_dt, (int, float)) or not math.isfinite(physics_dt) or physics_dt <= 0:
-        raise ConfigError("sim.physics_dt", f"must be a finite number > 0 s, got {physics_dt!r}")
+    validation.real(physics_dt, "sim.physics_dt", lo=0.0, lo_open=True, unit="s")
     reg = check_region(region, hfield_resolution)
 
     spec = mujoco.MjSpec()

@@ -6,10 +6,9 @@ The reasons for the defaults are in :mod:`freegait.sim.mujoco_robot` (servos, fe
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
-from freegait.errors import ConfigError
+from freegait import validation
 
 
 @dataclass(frozen=True)
@@ -47,13 +46,7 @@ class PhysicsParams:
 
     def __post_init__(self) -> None:
         for name in ("kp", "dampratio", "torque_limit", "friction", "foot_radius", "impratio"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise ConfigError(f"sim.{name}", f"must be a finite number > 0, got {value!r}")
+            validation.real(getattr(self, name), f"sim.{name}", lo=0.0, lo_open=True)
         for name in ("armature", "joint_damping"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0:
-                raise ConfigError(f"sim.{name}", f"must be a finite number >= 0, got {value!r}")
-        cone = self.touch_cone
-        if not isinstance(cone, (int, float)) or not 0.05 <= cone <= 1.5:
-            raise ConfigError("sim.touch_cone", f"must be in [0.05, 1.5] rad, got {cone!r}")
+            validation.real(getattr(self, name), f"sim.{name}", lo=0.0)
+        validation.real(self.touch_cone, "sim.touch_cone", lo=0.05, hi=1.5, unit="rad")

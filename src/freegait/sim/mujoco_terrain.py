@@ -32,6 +32,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from freegait import validation
 from freegait.errors import ConfigError
 from freegait.sim.mujoco_parts import builtin_texture, set_contact
 
@@ -59,13 +60,10 @@ def check_region(region: Sequence[float], resolution: float) -> tuple[float, flo
         raise ConfigError(
             "sim.region", f"must be (x_min, x_max, y_min, y_max) in m, got {region!r}"
         )
-    x0, x1, y0, y1 = (float(v) for v in region)
-    if not all(math.isfinite(v) for v in (x0, x1, y0, y1)) or x1 <= x0 or y1 <= y0:
-        raise ConfigError(
-            "sim.region", f"need finite x_min < x_max and y_min < y_max, got {region!r}"
-        )
-    if not math.isfinite(resolution) or resolution <= 0:
-        raise ConfigError("sim.hfield_resolution", f"must be > 0 m, got {resolution!r}")
+    x0, x1, y0, y1 = (validation.real(v, f"sim.region[{i}]") for i, v in enumerate(region))
+    if x1 <= x0 or y1 <= y0:
+        raise ConfigError("sim.region", f"need x_min < x_max and y_min < y_max, got {region!r}")
+    validation.real(resolution, "sim.hfield_resolution", lo=0.0, lo_open=True, unit="m")
     if min(x1 - x0, y1 - y0) < 2 * resolution:
         raise ConfigError("sim.region", "must span at least two heightfield samples per axis")
     n = ((x1 - x0) / resolution + 1) * ((y1 - y0) / resolution + 1)
