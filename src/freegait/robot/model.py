@@ -9,6 +9,7 @@ from typing import Any, cast
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from freegait import validation
 from freegait.errors import RobotModelError
 from freegait.robot.chain import ChainArrays, ChainLeg
 from freegait.robot.leg import LegArrays, LegGeometry
@@ -88,11 +89,8 @@ class RobotModel:
         if len(set(names)) != len(names):
             raise RobotModelError("legs", f"leg names must be unique, got {names}")
         for attr in ("body_length", "body_width", "body_height", "body_mass"):
-            value = getattr(self, attr)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise RobotModelError(
-                    f"body.{attr.removeprefix('body_')}", f"must be > 0, got {value!r}"
-                )
+            validation.real(getattr(self, attr), f"body.{attr.removeprefix('body_')}", lo=0.0,
+                            lo_open=True, error=RobotModelError)
         ws = CylinderWorkspaces(
             centre=np.array([leg.reference_in_body for leg in self.legs], dtype=float),
             radius=np.array([leg.workspace_radius for leg in self.legs], dtype=float),
