@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any, cast
 
@@ -38,16 +37,13 @@ class LegSpec:
 
     def __post_init__(self) -> None:
         name = f"legs.{self.geometry.name}"
-        if len(self.reference_in_body) != 3 or not all(
-            isinstance(v, (int, float)) and math.isfinite(v) for v in self.reference_in_body
-        ):
+        if len(self.reference_in_body) != 3:
             raise RobotModelError(f"{name}.reference", "must be [x, y, z] finite numbers in m")
+        for k, v in enumerate(self.reference_in_body):
+            validation.real(v, f"{name}.reference[{k}]", error=RobotModelError)
         for attr in ("workspace_radius", "workspace_below", "workspace_above"):
-            value = getattr(self, attr)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise RobotModelError(
-                    f"{name}.{attr}", f"must be a finite number > 0 m, got {value!r}"
-                )
+            validation.real(getattr(self, attr), f"{name}.{attr}", lo=0.0, lo_open=True, unit="m",
+                            error=RobotModelError)
 
 
 @dataclass(frozen=True)

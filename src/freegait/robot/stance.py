@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from freegait import validation
 from freegait.errors import RobotModelError
 from freegait.robot.chain import ChainArrays, ChainLeg
 
@@ -113,10 +114,8 @@ def _number(overrides: Mapping[str, float], key: str) -> float | None:
     value = overrides.get(key)
     if value is None:
         return None
-    if isinstance(value, bool) or not isinstance(value, (int, float)) \
-            or not math.isfinite(value) or value <= 0:
-        raise RobotModelError(f"robot.{key}", f"must be a number > 0 m, got {value!r}")
-    return float(value)
+    return validation.real(value, f"robot.{key}", lo=0.0, lo_open=True, unit="m",
+                           error=RobotModelError)
 
 
 def _pick(heights: np.ndarray, radius: np.ndarray, enough: float) -> int:
