@@ -9,8 +9,8 @@ from freegait.controller.periodic import validate_gait
 from freegait.errors import ConfigError
 
 BALANCE_MODES = ("trajectory", "free")
-#: Whole-number fields (counts), each >= 1.
-_COUNTS = ("search_rings", "swing_budget_refusals", "catch_budget")
+#: Whole-number fields (counts) and the least value of each.
+_COUNTS = {"search_rings": 1, "swing_budget_refusals": 1, "catch_budget": 1, "hole_memory": 0}
 #: Number fields that may be 0, with the unit their message names; every other number
 #: field must be > 0.
 _NON_NEGATIVE = {"duty_delay": "", "min_step": "", "lag_tolerance": "", "contact_off_time": "",
@@ -67,6 +67,8 @@ class ControllerConfig:
         swing_budget_refusals: a swing refused this many times is aborted likewise.
         catch_refractory_time: after the catch reflex fired, it rests this long [s].
         catch_budget: times the catch reflex may lower one swing.
+        hole_memory: how many spots where a foot found no ground are remembered (odometry
+            frame) and avoided by every later swing (0: each swing knows only its own).
         press_depth: a supporting foot whose contact is off is pushed down by up to this
             much [m] over ``contact_loss_time`` to find the ground again (0: never).
         contact_off_time: a foot's contact counts as lost only once its sensor has been off
@@ -101,6 +103,7 @@ class ControllerConfig:
     hole_clearance: float = 0.02
     contact_loss_time: float = 0.3
     press_depth: float = 0.03
+    hole_memory: int = 32
     catch_time: float = 0.02
     tip_rate: float = 0.3
     deadlock_time: float = 0.5
@@ -139,7 +142,7 @@ def _check_field(name: str, value: object) -> None:
     if name == "balance":
         validation.choice(value, field, BALANCE_MODES)
     elif name in _COUNTS:
-        validation.integer(value, field, lo=1)
+        validation.integer(value, field, lo=_COUNTS[name])
     elif name == "use_gyro":
         validation.boolean(value, field)
     elif name == "stroke_fraction":
