@@ -36,8 +36,9 @@ class LostFootholdReflex:
     of being lifted; one that finds nothing within ``press_depth`` has lost its foothold.
     The leg re-steps (counted as a retry) when more than three feet support, its ring
     neighbours support and the feet known to bear hold the body without it. A lost
-    foothold outranks a neighbour's failing swing (refused twice, or in the air for two nominal swings): that
-    swing is aborted to its lift-off point so that the lost leg's turn comes.
+    foothold outranks a neighbour's failing swing (refused twice, or in the air for two
+    nominal swings): that swing is aborted to its lift-off point so that the lost leg's
+    turn comes.
 
     Attributes:
         resteps: re-steps since reset.
