@@ -204,5 +204,8 @@ def test_rough_terrains_crossed(kind):
     body = STRAIGHT + f'\n[terrain]\nkind = "{kind}"\n'
     m = run(body, duration=10.0).metrics
     assert m["falls"] == 0
-    # Stepping stones leave 44 % of the ground to stand on: many footholds are searched for.
-    assert m["distance_m"] > (0.5 if kind == "stepping_stones" else 1.5)
+    # Stepping stones leave 44 % of the ground to stand on: many footholds are searched for,
+    # and a foot that went down between stones is held where it is on the ground (in physics
+    # it must not be dragged against a hole's wall), which costs a third of the distance here
+    # (0.40 m in 10 s; 0.65 m without the hold, which falls twice as often in MuJoCo).
+    assert m["distance_m"] > (0.35 if kind == "stepping_stones" else 1.5)
