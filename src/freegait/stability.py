@@ -11,6 +11,7 @@ per call in a loop that runs every tick.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -18,14 +19,17 @@ from numpy.typing import ArrayLike, NDArray
 Array = NDArray[np.float64]
 
 
-def _hull_list(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+Point = Sequence[float]
+
+
+def _hull_list(points: Sequence[Point]) -> list[Point]:
     """Monotone-chain hull on plain floats (the hot path: a few points, every tick)."""
     pts = sorted(points)
     if len(pts) <= 2:
         return pts
 
-    def half(seq: list[tuple[float, float]]) -> list[tuple[float, float]]:
-        out: list[tuple[float, float]] = []
+    def half(seq: list[Point]) -> list[Point]:
+        out: list[Point] = []
         for px, py in seq:
             while len(out) >= 2:
                 (ax, ay), (bx, by) = out[-2], out[-1]
@@ -46,7 +50,7 @@ def convex_hull(points_xy: ArrayLike) -> Array:
     return np.array(hull, dtype=float).reshape(-1, 2)
 
 
-def _margin_list(px: float, py: float, poly: list[tuple[float, float]]) -> float:
+def _margin_list(px: float, py: float, poly: Sequence[Point]) -> float:
     """:func:`polygon_margin` on plain floats."""
     m = len(poly)
     if m == 0:
@@ -88,6 +92,36 @@ def polygon_margin(point_xy: ArrayLike, polygon_ccw: ArrayLike) -> float:
     return _margin_list(px, py, poly)
 
 
+_BASIS_CACHE: dict[tuple[float, float, float], Array] = {}
+#: Gravity directions whose projection basis is remembered (a tick asks for a few).
+_BASIS_CACHE_SIZE = 8
+
+
+def gravity_basis(gravity: ArrayLike) -> Array:
+    """(3, 2) orthonormal basis ``(e1, e2)`` of the plane normal to ``gravity``.
+
+    ``e1 = g x ex`` (or ``g x ey`` when gravity is near x), ``e2 = g x e1``, with ``g`` the
+    unit gravity. The last few are remembered: within a tick the margins are judged many
+    times under the same gravity. Treat the result as read-only.
+    """
+    gx, gy, gz = (float(c) for c in np.asarray(gravity, dtype=float).reshape(3))
+    key = (gx, gy, gz)
+    basis = _BASIS_CACHE.get(key)
+    if basis is not None:
+        return basis
+    norm = (gx * gx + gy * gy + gz * gz) ** 0.5
+    gx, gy, gz = gx / norm, gy / norm, gz / norm
+    e1 = np.array([0.0, gz, -gy]) if abs(gx) < 0.9 else np.array([-gz, 0.0, gx])
+    e1 /= float(np.sqrt(e1 @ e1))
+    e2 = np.array([gy * e1[2] - gz * e1[1], gz * e1[0] - gx * e1[2], gx * e1[1] - gy * e1[0]])
+    basis = np.stack([e1, e2], axis=1)
+    basis.flags.writeable = False
+    if len(_BASIS_CACHE) >= _BASIS_CACHE_SIZE:
+        del _BASIS_CACHE[next(iter(_BASIS_CACHE))]
+    _BASIS_CACHE[key] = basis
+    return basis
+
+
 def static_margin(com: ArrayLike, feet: ArrayLike, gravity: ArrayLike = (0.0, 0.0, -1.0)) -> float:
     """Static stability margin [m] of a centre of mass over supporting feet.
 
@@ -96,21 +130,12 @@ def static_margin(com: ArrayLike, feet: ArrayLike, gravity: ArrayLike = (0.0, 0.
         feet: (k, 3) supporting feet, in the same frame.
         gravity: gravity direction in that frame (need not be unit).
     """
-    gx, gy, gz = (float(c) for c in np.asarray(gravity, dtype=float).reshape(3))
-    norm = (gx * gx + gy * gy + gz * gz) ** 0.5
-    gx, gy, gz = gx / norm, gy / norm, gz / norm
-    # Orthonormal basis (e1, e2) of the plane normal to gravity: e1 = g x ex (or g x ey).
-    e1 = np.array([0.0, gz, -gy]) if abs(gx) < 0.9 else np.array([-gz, 0.0, gx])
-    e1 /= float(np.sqrt(e1 @ e1))
-    e2 = np.array([gy * e1[2] - gz * e1[1], gz * e1[0] - gx * e1[2], gx * e1[1] - gy * e1[0]])
-    basis = np.stack([e1, e2], axis=1)
+    basis = gravity_basis(gravity)
     f = np.asarray(feet, dtype=float).reshape(-1, 3)
     if len(f) == 0:
         return -np.inf
-    projected = f @ basis
-    cx, cy = (float(v) for v in np.asarray(com, dtype=float) @ basis)
-    hull = _hull_list([(float(x), float(y)) for x, y in projected])
-    return _margin_list(cx, cy, hull)
+    cx, cy = (np.asarray(com, dtype=float) @ basis).tolist()
+    return _margin_list(cx, cy, _hull_list((f @ basis).tolist()))
 
 
 def longitudinal_margin(com: ArrayLike, feet: ArrayLike, direction_xy: ArrayLike) -> float:

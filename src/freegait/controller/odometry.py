@@ -31,10 +31,22 @@ class Odometry:
     def __init__(self) -> None:
         self.pose = np.eye(3)
         self.path_start = np.eye(3)
+        self._inverses: dict[bytes, Array] = {}
 
     def reset(self) -> None:
         self.pose = np.eye(3)
         self.path_start = np.eye(3)
+
+    def _inverse(self, since: Array) -> Array:
+        """``inv(since)``, remembered: a path's or a window's start pose is inverted once,
+        then reused every tick until it changes."""
+        key = since.tobytes()
+        inverse = self._inverses.get(key)
+        if inverse is None:
+            if len(self._inverses) >= 4:
+                del self._inverses[next(iter(self._inverses))]
+            inverse = self._inverses[key] = np.linalg.inv(since)
+        return inverse
 
     def start_path(self) -> None:
         """A new command: its path starts at the current pose."""
@@ -69,9 +81,9 @@ class Odometry:
 
     def progress(self, since: Array, length: float) -> float:
         """Planar displacement [m] plus ``length`` x |yaw change| since the pose ``since``."""
-        rel = np.linalg.inv(since) @ self.pose
-        return float(np.hypot(rel[0, 2], rel[1, 2])) + length * abs(
-            float(np.arctan2(rel[1, 0], rel[0, 0]))
+        rel = (self._inverse(since) @ self.pose).tolist()
+        return abs(complex(rel[0][2], rel[1][2])) + length * abs(
+            float(np.arctan2(rel[1][0], rel[0][0]))
         )
 
     def path_deviation(self, twist: Array) -> tuple[Array, float]:
@@ -81,16 +93,17 @@ class Odometry:
         body-frame offset [m] (2,) and the heading error [rad] (body yaw minus the path's
         heading there; 0 for a turn on the spot, which asks for no heading).
         """
-        rel = np.linalg.inv(self.path_start) @ self.pose
+        rel = self._inverse(self.path_start) @ self.pose
         p = rel[:2, 2]
-        vx, vy, omega = twist
+        vx, vy, omega = (float(v) for v in twist)
         yaw = float(np.arctan2(rel[1, 0], rel[0, 0]))
         heading_error = 0.0
-        if abs(omega) * STRAIGHT_SPEED_RATIO < np.hypot(vx, vy):
-            direction = np.array([vx, vy]) / np.hypot(vx, vy)
+        speed = abs(complex(vx, vy))  # hypot
+        if abs(omega) * STRAIGHT_SPEED_RATIO < speed:
+            direction = np.array([vx, vy]) / speed
             closest = (p @ direction) * direction
             heading_error = yaw
-        elif np.hypot(vx, vy) < 1e-9:
+        elif speed < 1e-9:
             closest = np.zeros(2)
         else:
             centre = np.array([-vy, vx]) / omega

@@ -19,6 +19,9 @@ from freegait.errors import RobotModelError
 
 Array = NDArray[np.float64]
 
+#: Slack [rad] on the joint limits in the reachability test.
+_LIMIT_TOL = 1e-9
+
 
 def _finite(field: str, value: float, positive: bool = False) -> None:
     if not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -91,6 +94,8 @@ class LegArrays:
     _sin_yaw: Array = field(init=False, repr=False, compare=False)
     _l2_sq_sum: Array = field(init=False, repr=False, compare=False)
     _l2l3_twice: Array = field(init=False, repr=False, compare=False)
+    _q_low: Array = field(init=False, repr=False, compare=False)
+    _q_high: Array = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         # Constants of the inverse kinematics, computed once.
@@ -98,6 +103,8 @@ class LegArrays:
         object.__setattr__(self, "_sin_yaw", np.sin(self.yaw))
         object.__setattr__(self, "_l2_sq_sum", self.femur**2 + self.tibia**2)
         object.__setattr__(self, "_l2l3_twice", 2.0 * self.femur * self.tibia)
+        object.__setattr__(self, "_q_low", self.q_min - _LIMIT_TOL)
+        object.__setattr__(self, "_q_high", self.q_max + _LIMIT_TOL)
 
     @classmethod
     def from_legs(cls, legs: tuple[LegGeometry, ...]) -> LegArrays:
@@ -111,25 +118,49 @@ class LegArrays:
             q_max=np.array([leg.q_max for leg in legs], dtype=float),
         )
 
-    def joint_points(self, q: ArrayLike) -> Array:
-        """Positions in the body frame [m] of coxa joint, femur joint, knee and foot: (n, 4, 3)."""
+    def _plane(self, q: ArrayLike) -> tuple[Array, Array, Array, Array, Array, Array]:
+        """Heading cosine and sine, and the knee's and foot's distance and height in the
+        leg plane [m], for joint angles ``q`` (..., n, 3) [rad]."""
         q = np.asarray(q, dtype=float)
-        q1, q2, q3 = q[:, 0], q[:, 1], q[:, 2]
+        q1, q2, q3 = q[..., 0], q[..., 1], q[..., 2]
         heading = self.yaw + q1
         ch, sh = np.cos(heading), np.sin(heading)
-        rho_femur = self.coxa
-        rho_knee = rho_femur + self.femur * np.cos(q2)
+        rho_knee = self.coxa + self.femur * np.cos(q2)
         z_knee = self.femur * np.sin(q2)
-        rho_foot = rho_knee + self.tibia * np.cos(q2 - q3)
-        z_foot = z_knee + self.tibia * np.sin(q2 - q3)
-        rho = np.stack([np.zeros_like(rho_femur), rho_femur, rho_knee, rho_foot], axis=1)
-        z = np.stack([np.zeros_like(z_knee), np.zeros_like(z_knee), z_knee, z_foot], axis=1)
-        pts = np.stack([rho * ch[:, None], rho * sh[:, None], z], axis=-1)
-        return pts + self.mount[:, None, :]
+        bend = q2 - q3
+        rho_foot = rho_knee + self.tibia * np.cos(bend)
+        z_foot = z_knee + self.tibia * np.sin(bend)
+        return ch, sh, rho_knee, z_knee, rho_foot, z_foot
+
+    def joint_points(self, q: ArrayLike) -> Array:
+        """Positions in the body frame [m] of coxa joint, femur joint, knee and foot: (n, 4, 3)."""
+        ch, sh, rho_knee, z_knee, rho_foot, z_foot = self._plane(q)
+        rho = np.empty((*ch.shape, 4))
+        rho[..., 0] = 0.0
+        rho[..., 1] = self.coxa
+        rho[..., 2] = rho_knee
+        rho[..., 3] = rho_foot
+        pts = np.empty((*ch.shape, 4, 3))
+        np.multiply(rho, ch[..., None], out=pts[..., 0])
+        np.multiply(rho, sh[..., None], out=pts[..., 1])
+        pts[..., :2, 2] = 0.0
+        pts[..., 2, 2] = z_knee
+        pts[..., 3, 2] = z_foot
+        pts += self.mount[:, None, :]
+        return pts
 
     def fk(self, q: ArrayLike) -> Array:
-        """Foot positions in the body frame [m], (n, 3), for joint angles ``q`` (n, 3) [rad]."""
-        return self.joint_points(q)[:, 3, :]
+        """Foot positions in the body frame [m], (n, 3), for joint angles ``q`` (n, 3) [rad].
+
+        Only the foot of each leg is computed (the same operations as :meth:`joint_points`'
+        last point, so the same values)."""
+        ch, sh, _, _, rho_foot, z_foot = self._plane(q)
+        feet = np.empty((*ch.shape, 3))
+        np.multiply(rho_foot, ch, out=feet[..., 0])
+        np.multiply(rho_foot, sh, out=feet[..., 1])
+        feet[..., 2] = z_foot
+        feet += self.mount
+        return feet
 
     def ik(self, feet_in_body: ArrayLike) -> tuple[Array, NDArray[np.bool_]]:
         """Joint angles (n, 3) [rad] for foot positions (n, 3) in the body frame.
@@ -137,21 +168,19 @@ class LegArrays:
         Returns the angles and a per-leg flag that is True when the foot is reachable within
         the joint limits (unreachable legs get the nearest angles, clipped, for display only).
         """
-        p = np.asarray(feet_in_body, dtype=float) - self.mount
+        p = np.subtract(feet_in_body, self.mount, dtype=float)
         c, s = self._cos_yaw, self._sin_yaw
-        x = c * p[:, 0] + s * p[:, 1]
-        y = c * p[:, 1] - s * p[:, 0]
-        z = p[:, 2]
+        px, py, z = p[:, 0], p[:, 1], p[:, 2]
+        x = c * px + s * py
+        y = c * py - s * px
         q = np.empty_like(p)
-        q[:, 0] = np.arctan2(y, x)
+        np.arctan2(y, x, out=q[:, 0])
         rho = np.hypot(x, y) - self.coxa
         cos_q3 = (rho * rho + z * z - self._l2_sq_sum) / self._l2l3_twice
         reachable = np.abs(cos_q3) <= 1.0 + 1e-12
-        q3 = np.arccos(np.clip(cos_q3, -1.0, 1.0))
-        q[:, 2] = q3
-        q[:, 1] = np.arctan2(z, rho) + np.arctan2(
-            self.tibia * np.sin(q3), self.femur + self.tibia * np.cos(q3)
-        )
-        tol = 1e-9
-        within = ((q >= self.q_min - tol) & (q <= self.q_max + tol)).all(axis=1)
-        return np.clip(q, self.q_min, self.q_max), reachable & within
+        q3 = np.arccos(np.minimum(np.maximum(cos_q3, -1.0), 1.0), out=q[:, 2])
+        tibia = self.tibia
+        np.add(np.arctan2(z, rho), np.arctan2(tibia * np.sin(q3), self.femur + tibia * np.cos(q3)),
+               out=q[:, 1])
+        within = ((q >= self._q_low) & (q <= self._q_high)).all(axis=1)
+        return np.minimum(np.maximum(q, self.q_min), self.q_max), reachable & within

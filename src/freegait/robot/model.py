@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, cast
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -15,6 +15,9 @@ from freegait.robot.leg import LegArrays, LegGeometry
 from freegait.robot.workspace import CylinderWorkspaces
 
 Array = NDArray[np.float64]
+
+#: Inverse kinematics answers remembered per robot (see :meth:`RobotModel.ik`).
+IK_CACHE_SIZE = 4
 
 
 @dataclass(frozen=True)
@@ -80,6 +83,10 @@ class RobotModel:
     validate: bool = field(default=True, compare=False)
     _arrays: LegArrays | ChainArrays = field(init=False, repr=False, compare=False)
     _workspaces: CylinderWorkspaces = field(init=False, repr=False, compare=False)
+    _link_mass: Array = field(init=False, repr=False, compare=False)
+    _total_mass: float = field(init=False, repr=False, compare=False)
+    _ik_cache: dict[tuple[Any, bytes], tuple[Array, NDArray[np.bool_]]] = field(
+        init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if len(self.legs) < 4 or len(self.legs) % 2:
@@ -101,6 +108,12 @@ class RobotModel:
         )
         object.__setattr__(self, "_arrays", self._kinematics(ws.centre))
         object.__setattr__(self, "_workspaces", ws)
+        object.__setattr__(self, "_ik_cache", {})
+        object.__setattr__(self, "_total_mass", self.total_mass)
+        built_in = [g for g in (leg.geometry for leg in self.legs) if isinstance(g, LegGeometry)]
+        object.__setattr__(self, "_link_mass", np.array(
+            [[g.coxa_mass, g.femur_mass, g.tibia_mass] for g in built_in], dtype=float
+        ).reshape(-1, 3))
         if self.validate:
             self._check_reachable()
 
@@ -244,18 +257,31 @@ class RobotModel:
             return np.asarray(total / self.total_mass)
         pts = arrays.joint_points(q)
         mid = 0.5 * (pts[:, :-1, :] + pts[:, 1:, :])  # (n, 3 links, 3)
-        m = np.array(
-            [
-                [g.coxa_mass, g.femur_mass, g.tibia_mass]
-                for g in (cast(LegGeometry, leg.geometry) for leg in self.legs)
-            ]
-        )
-        return np.asarray(np.einsum("nl,nlk->k", m, mid) / self.total_mass)
+        return np.asarray(np.einsum("nl,nlk->k", self._link_mass, mid) / self._total_mass)
 
     def fk(self, q: ArrayLike) -> Array:
         """Foot positions (n, 3) [m] in the body frame for joint angles (n, 3) [rad]."""
         return self.leg_arrays.fk(q)
 
     def ik(self, feet_in_body: ArrayLike) -> tuple[Array, NDArray[np.bool_]]:
-        """Joint angles (n, 3) [rad] and reachability flags for feet (n, 3) in the body frame."""
-        return self.leg_arrays.ik(feet_in_body)
+        """Joint angles (n, 3) [rad] and reachability flags for feet (n, 3) in the body frame.
+
+        The last few answers are remembered (the controller, the simulator's truth and the
+        log ask for the same feet within a tick); each call gets its own copies.
+        """
+        feet = np.asarray(feet_in_body, dtype=float)
+        key = (feet.shape, feet.tobytes())
+        cache = self._ik_cache
+        hit = cache.get(key)
+        if hit is None:
+            hit = self.leg_arrays.ik(feet)
+            if len(cache) >= IK_CACHE_SIZE:
+                del cache[next(iter(cache))]
+            cache[key] = hit
+        return hit[0].copy(), hit[1].copy()
+
+    def com_of_feet(self, feet_in_body: ArrayLike) -> Array:
+        """Centre of mass [m] in the body frame with the feet at ``feet_in_body`` (n, 3):
+        :meth:`com_in_body` of :meth:`ik`'s angles."""
+        q, _ = self.ik(feet_in_body)
+        return self.com_in_body(q)
