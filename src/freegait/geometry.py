@@ -8,6 +8,8 @@ same formula, with no singularity at either limit.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -71,6 +73,8 @@ def invert_transform(transform: ArrayLike) -> Array:
 
 def twist_components(twist: ArrayLike) -> tuple[float, float, float]:
     """``(vx, vy, omega)`` of a planar twist as floats."""
+    if isinstance(twist, tuple) and len(twist) == 3 and all(type(c) is float for c in twist):
+        return twist
     vx, vy, omega = np.asarray(twist, dtype=float).reshape(3)
     return float(vx), float(vy), float(omega)
 
@@ -94,6 +98,19 @@ def _cosc(theta: ArrayLike) -> NDArray[np.float64]:
     return 0.5 * t * _sinc(0.5 * t) ** 2
 
 
+def _sinc_float(theta: float) -> float:
+    """:func:`_sinc` of one float, by the same operations as ``numpy.sinc``."""
+    x = theta / math.pi
+    y = math.pi * (x if x != 0.0 else 1.0e-20)
+    return math.sin(y) / y
+
+
+def _cosc_float(theta: float) -> float:
+    """:func:`_cosc` of one float, by the same operations."""
+    half = _sinc_float(0.5 * theta)
+    return 0.5 * theta * half**2  # a float power, as numpy does for its scalar
+
+
 def planar_exp(twist: ArrayLike, s: float) -> tuple[float, Array]:
     """Planar rigid motion ``exp(s * twist)``.
 
@@ -108,7 +125,7 @@ def planar_exp(twist: ArrayLike, s: float) -> tuple[float, Array]:
     """
     vx, vy, omega = twist_components(twist)
     theta = omega * s
-    a, b = float(_sinc(theta)), float(_cosc(theta))
+    a, b = _sinc_float(theta), _cosc_float(theta)
     # Integral of R(omega*t) v dt for t in [0, s].
     tx = s * (a * vx - b * vy)
     ty = s * (b * vx + a * vy)

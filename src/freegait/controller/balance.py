@@ -91,3 +91,41 @@ def rate_limited_step(gradient: Array, curvature: Array, max_step: Array, gain: 
     gradient; near it the step shrinks in proportion, so the body settles without chatter.
     """
     return np.clip(-gain * gradient / curvature, -max_step, max_step)
+
+
+def posture_terms(support: Array, ref_z: Array) -> tuple[list[float], list[float]]:
+    """Height, roll and pitch entries of :func:`free_gradient` and :func:`free_curvature`
+    for feet ``support`` (k, 3) against references under them at heights ``ref_z`` (k,).
+
+    The same values as ``free_gradient(support, level)[2:5]`` and
+    ``free_curvature(support)[2:5]`` with ``level`` the feet at the reference heights
+    (the same operations on each element; fewer of them).
+    """
+    p0, p1, p2 = support[:, 0], support[:, 1], support[:, 2]
+    rows = np.empty((3, len(support)))
+    np.subtract(p2, ref_z, out=rows[0])
+    np.subtract(p1 * p2, ref_z * p1, out=rows[1])
+    np.subtract(ref_z * p0, p0 * p2, out=rows[2])
+    g_z, g_roll, g_pitch = (2.0 * rows.sum(axis=1)).tolist()
+    x2, y2, z2 = (support**2).sum(axis=0).tolist()
+    n = float(len(support))
+    curvature = [2.0 * n + 1e-12, 2.0 * (y2 + z2) + 1e-12, 2.0 * (x2 + z2) + 1e-12]
+    return [g_z, g_roll, g_pitch], curvature
+
+
+def progress_terms(feet: Array, refs: Array, twist: tuple[float, float, float]) -> tuple[float, float]:
+    """``(progress_gradient(feet, refs, twist), progress_curvature(feet, twist))``, the same
+    values computed together."""
+    vx, vy, omega = twist
+    p0, p1 = feet[:, 0], feet[:, 1]
+    r0, r1 = refs[:, 0], refs[:, 1]
+    rows = np.empty((4, len(feet)))
+    np.subtract(p0, r0, out=rows[0])
+    np.subtract(p1, r1, out=rows[1])
+    np.subtract(r0 * p1, r1 * p0, out=rows[2])
+    a = vx - omega * p1
+    b = vy + omega * p0
+    np.add(a * a, b * b, out=rows[3])
+    s0, s1, s5, s_curv = rows.sum(axis=1).tolist()
+    g0, g1, g5 = 2.0 * s0, 2.0 * s1, 2.0 * s5
+    return -(vx * g0 + vy * g1 + omega * g5), 2.0 * s_curv + 1e-12

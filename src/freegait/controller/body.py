@@ -10,6 +10,7 @@ scaled down until no supporting foot leaves its workspace and the robot stays st
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,8 +19,8 @@ from numpy.typing import NDArray
 from freegait.controller.balance import (
     free_curvature,
     free_gradient,
-    progress_curvature,
-    progress_gradient,
+    posture_terms,
+    progress_terms,
     rate_limited_step,
 )
 from freegait.controller.config import ControllerConfig
@@ -64,17 +65,38 @@ class BodyStep:
 
 @dataclass(frozen=True)
 class _Tick:
-    """What the feasibility check of one tick compares against."""
+    """What the feasibility check of one tick compares against: the supporting feet, their
+    workspaces' faces, and those of the feet that bear among them."""
 
-    stance: NDArray[np.bool_]
+    feet: Array
     excess_before: Array
     margin_before: float
     gravity: Array
     com: Array
+    centre: Array
+    radius: Array
+    z_above: Array
+    z_below: Array
+    bearing: NDArray[np.bool_]
+    all_feet: Array | None
+    stance: NDArray[np.bool_]
+
+
+def _excess(feet: Array, centre: Array, radius: Array, z_above: Array, z_below: Array) -> Array:
+    """:meth:`CylinderWorkspaces.excess` of these feet against these workspaces' faces."""
+    dz = feet[:, 2] - centre[:, 2]
+    wall = np.hypot(feet[:, 0] - centre[:, 0], feet[:, 1] - centre[:, 1]) - radius
+    return np.maximum(np.maximum(wall, dz - z_above), -z_below - dz)
 
 
 def _yaw_of(rot: Array) -> float:
     return float(np.arctan2(rot[1, 0], rot[0, 0]))
+
+
+def _rot_z(angle: float) -> Array:
+    """:func:`rot_z` on a plain float (the same values)."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def compose(
@@ -84,9 +106,12 @@ def compose(
     if scale != 1.0:
         angle = scale * np.arctan2(planar_rot[1, 0], planar_rot[0, 0])
         planar_rot, planar_shift = rot_z(angle), scale * planar_shift
-    t = np.eye(4)
+    t = np.zeros((4, 4))
     t[:3, :3] = planar_rot @ posture_rot
-    t[:3, 3] = planar_shift + np.array([0.0, 0.0, dz])
+    t[0, 3] = planar_shift[0] + 0.0
+    t[1, 3] = planar_shift[1] + 0.0
+    t[2, 3] = planar_shift[2] + dz
+    t[3, 3] = 1.0
     return t
 
 
@@ -123,7 +148,7 @@ class BodyMotion:
     ) -> BodyStep:
         """The body step of this tick."""
         cfg = self._config
-        if dt <= 0.0 or legs.stance.sum() < MIN_SUPPORT:
+        if dt <= 0.0 or np.count_nonzero(legs.stance) < MIN_SUPPORT:
             return BodyStep(np.eye(4), False, False)
         gain = min(1.0, dt / cfg.balance_time_constant)
         # Posture and margins from the feet that really bear: a stance foot whose touch
@@ -145,17 +170,11 @@ class BodyMotion:
         if np.any(extra) or extra_yaw != 0.0:
             options += [(planar_rot, planar_shift), (rot_z(extra_yaw), extra)]
         wanted = self._size(*options[0])
-        tick = _Tick(
-            stance=legs.stance,
-            excess_before=self._ws.excess(legs.feet)[legs.stance],
-            margin_before=static_margin(com, support, gravity),
-            gravity=gravity,
-            com=com,
-        )
+        tick = self._tick(legs, support, gravity, com)
         for rot, shift in options:
             for scale in STEP_SCALES:
                 transform = compose(dz, posture_rot, rot, shift, scale)
-                if self._feasible(transform, legs, tick):
+                if self._feasible(transform, tick):
                     moved = scale * self._size(rot, shift)
                     progressing = moved > MOTION_EPS_M
                     return BodyStep(
@@ -163,7 +182,7 @@ class BodyMotion:
                     )
         blocked = wanted > MOTION_EPS_M
         transform = compose(dz, posture_rot, np.eye(3), np.zeros(3), 1.0)
-        if self._feasible(transform, legs, tick):
+        if self._feasible(transform, tick):
             return BodyStep(transform, False, blocked)
         return BodyStep(np.eye(4), False, blocked)
 
@@ -173,14 +192,14 @@ class BodyMotion:
         """Height and attitude step: references under each bearing foot at the body height,
         so that only the vertical misfit tilts or lifts the body (docs/controller.md)."""
         cfg = self._config
-        level_refs = support.copy()
-        level_refs[:, 2] = self._refs[bearing, 2]
-        gradient = free_gradient(support, level_refs)[2:5]
-        curvature = free_curvature(support)[2:5]
-        limits = np.array([cfg.height_rate, cfg.attitude_rate, cfg.attitude_rate]) * dt
-        dz, droll, dpitch = rate_limited_step(gradient, curvature, limits, gain)
+        gradient, curvature = posture_terms(support, self._refs[bearing, 2])
+        limits = (cfg.height_rate * dt, cfg.attitude_rate * dt, cfg.attitude_rate * dt)
+        dz, droll, dpitch = (
+            min(max(-gain * g / c, -lim), lim)
+            for g, c, lim in zip(gradient, curvature, limits, strict=True)
+        )
         self.commanded_tilt = np.array([droll, dpitch])
-        return float(dz), rot_y(dpitch) @ rot_x(droll)
+        return dz, rot_y(dpitch) @ rot_x(droll)
 
     def _planar(
         self, dt: float, gain: float, feet: Array, plan: CommandPlan, free: bool
@@ -196,34 +215,59 @@ class BodyMotion:
             )
             return rot_z(dyaw), np.array([dx, dy, 0.0])
         if plan.moving:
-            slope = progress_gradient(feet, self._refs, plan.twist)
-            curvature_u = progress_curvature(feet, plan.twist)
-            du = float(
-                rate_limited_step(
-                    np.array([slope]), np.array([curvature_u]), np.array([plan.rate * dt]), gain
-                )[0]
-            )
-            theta, shift = planar_exp(plan.twist, -du)
-            return rot_z(theta), np.array([shift[0], shift[1], 0.0])
+            slope, curvature_u = progress_terms(feet, self._refs, plan.twist_floats)
+            limit = plan.rate * dt
+            du = min(max(-gain * slope / curvature_u, -limit), limit)
+            theta, shift = planar_exp(plan.twist_floats, -du)
+            return _rot_z(theta), np.array([shift[0], shift[1], 0.0])
         return np.eye(3), np.zeros(3)
 
     def _size(self, rot: Array, shift: Array) -> float:
         """Planar motion [m]: translation plus yaw as arc length at the characteristic length."""
-        return float(np.hypot(*shift[:2])) + self._length * abs(_yaw_of(rot))
+        return abs(complex(shift[0], shift[1])) + self._length * abs(_yaw_of(rot))
 
-    def _feasible(self, transform: Array, legs: Legs, tick: _Tick) -> bool:
+    def _tick(self, legs: Legs, support: Array, gravity: Array, com: Array) -> _Tick:
+        """The supporting feet and their workspaces, and the margin before the move."""
+        stance, ws = legs.stance, self._ws
+        feet = legs.feet[stance]
+        centre = ws.centre[stance]
+        radius, z_above, z_below = ws.radius[stance], ws.z_above[stance], ws.z_below[stance]
+        bearing = legs.bearing
+        # Bearing legs are supporting legs, except one lifted this tick (its foot then
+        # stays where it was): only that case needs the whole set of feet.
+        subset = bool(np.all(stance | ~bearing))
+        return _Tick(
+            feet=feet,
+            excess_before=_excess(feet, centre, radius, z_above, z_below),
+            margin_before=static_margin(com, support, gravity),
+            gravity=gravity,
+            com=com,
+            centre=centre,
+            radius=radius,
+            z_above=z_above,
+            z_below=z_below,
+            bearing=bearing[stance] if subset else bearing,
+            all_feet=None if subset else legs.feet,
+            stance=stance,
+        )
+
+    def _feasible(self, transform: Array, tick: _Tick) -> bool:
         """No supporting foot leaves its workspace and the robot stays statically stable.
 
         The centre of mass is taken where it is before the move: one tick shifts it by well
         under a millimetre in the body frame, and it is computed afresh every tick.
         """
-        stance = tick.stance
-        moved = legs.feet.copy()
-        moved[stance] = transform_points(transform, moved[stance])
-        excess = self._ws.excess(moved)[stance]
+        moved = transform_points(transform, tick.feet)
+        excess = _excess(moved, tick.centre, tick.radius, tick.z_above, tick.z_below)
         if np.any((excess > 0.0) & (excess > tick.excess_before + 1e-12)):
             return False
-        margin = static_margin(tick.com, moved[legs.bearing], transform[:3, :3] @ tick.gravity)
+        if tick.all_feet is None:
+            bearing_feet = moved[tick.bearing]
+        else:
+            everyone = tick.all_feet.copy()
+            everyone[tick.stance] = moved
+            bearing_feet = everyone[tick.bearing]
+        margin = static_margin(tick.com, bearing_feet, transform[:3, :3] @ tick.gravity)
         return margin >= self._config.min_margin or margin >= tick.margin_before - 1e-12
 
     def _path_return(
@@ -239,7 +283,7 @@ class BodyMotion:
         cfg = self._config
         deviation, heading_error = odometry.path_deviation(plan.twist)
         shift = np.zeros(3)
-        size = float(np.hypot(*deviation))
+        size = abs(complex(deviation[0], deviation[1]))  # hypot
         if size >= DEVIATION_DEADBAND_M:
             step = min(size, PATH_RETURN_SHARE * cfg.speed * dt)
             shift = np.array([deviation[0], deviation[1], 0.0]) * (step / size)
@@ -247,7 +291,7 @@ class BodyMotion:
         if abs(heading_error) >= HEADING_DEADBAND_RAD:
             # Feet turn by the heading error so that the body turns back by it.
             limit = PATH_RETURN_SHARE * cfg.yaw_rate * dt
-            yaw = float(np.clip(heading_error, -limit, limit))
+            yaw = min(max(heading_error, -limit), limit)
         return shift, yaw
 
     def _unload_shift(

@@ -6,6 +6,7 @@ Recomputed only when the command changes (paper section 3, eq. 1-2).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -66,6 +67,12 @@ class CommandPlan:
             return cls(command, twist, rate, 0.0, refs.copy())
         stroke = stroke_for(command, refs, workspaces, length, stroke_fraction)
         return cls(command, twist, rate, stroke, intended_aep(refs, twist, stroke))
+
+    @cached_property
+    def twist_floats(self) -> tuple[float, float, float]:
+        """:attr:`twist` as plain floats."""
+        vx, vy, omega = (float(v) for v in self.twist)
+        return vx, vy, omega
 
     @property
     def is_stop(self) -> bool:
