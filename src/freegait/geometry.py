@@ -151,6 +151,8 @@ def progress_behind(points_xy: ArrayLike, refs_xy: ArrayLike, twist: ArrayLike) 
     vx, vy, omega = twist_components(twist)
     p = np.asarray(points_xy, dtype=float)
     r = np.asarray(refs_xy, dtype=float)
+    if p.ndim == 2 and r.shape == p.shape and len(p) <= _FEW_POINTS:
+        return _progress_behind_few(p.tolist(), r.tolist(), vx, vy, omega)
     # A = omega*(p - o) and B = omega*(r - o) with o = (e_z x v)/omega stay finite as omega -> 0.
     ax, ay = omega * p[..., 0] + vy, omega * p[..., 1] - vx
     bx, by = omega * r[..., 0] + vy, omega * r[..., 1] - vx
@@ -163,4 +165,26 @@ def progress_behind(points_xy: ArrayLike, refs_xy: ArrayLike, twist: ArrayLike) 
         straight: Array = c / dot
         return straight
     behind: Array = np.arctan2(omega * c, dot) / omega
+    return behind
+
+
+#: Up to this many points, :func:`progress_behind` runs on plain floats.
+_FEW_POINTS = 16
+
+
+def _progress_behind_few(
+    p: list[list[float]], r: list[list[float]], vx: float, vy: float, omega: float
+) -> Array:
+    """:func:`progress_behind` of a few points, the same operations on plain floats (only
+    the arctangent, whose rounding is numpy's own, is left to numpy)."""
+    dots, crosses = [], []
+    for (px, py), (rx, ry) in zip(p, r, strict=True):
+        ax, ay = omega * px + vy, omega * py - vx
+        bx, by = omega * rx + vy, omega * ry - vx
+        dots.append(ax * bx + ay * by)
+        crosses.append(omega * (px * ry - py * rx) + (vx * (rx - px) + vy * (ry - py)))
+    if abs(omega) < 1e-12:
+        straight: Array = np.divide(crosses, dots)
+        return straight
+    behind: Array = np.arctan2([omega * c for c in crosses], dots) / omega
     return behind

@@ -104,17 +104,21 @@ def gravity_basis(gravity: ArrayLike) -> Array:
     unit gravity. The last few are remembered: within a tick the margins are judged many
     times under the same gravity. Treat the result as read-only.
     """
-    gx, gy, gz = (float(c) for c in np.asarray(gravity, dtype=float).reshape(3))
+    if isinstance(gravity, np.ndarray) and gravity.shape == (3,):
+        gx, gy, gz = gravity.tolist()
+    else:
+        gx, gy, gz = (float(c) for c in np.asarray(gravity, dtype=float).reshape(3))
     key = (gx, gy, gz)
     basis = _BASIS_CACHE.get(key)
     if basis is not None:
         return basis
     norm = (gx * gx + gy * gy + gz * gz) ** 0.5
     gx, gy, gz = gx / norm, gy / norm, gz / norm
-    e1 = np.array([0.0, gz, -gy]) if abs(gx) < 0.9 else np.array([-gz, 0.0, gx])
-    e1 /= float(np.sqrt(e1 @ e1))
-    e2 = np.array([gy * e1[2] - gz * e1[1], gz * e1[0] - gx * e1[2], gx * e1[1] - gy * e1[0]])
-    basis = np.stack([e1, e2], axis=1)
+    e1 = [0.0, gz, -gy] if abs(gx) < 0.9 else [-gz, 0.0, gx]
+    # The squared norm as numpy's dot product computes it (its rounding), then plain floats.
+    scale = float(np.sqrt(np.dot(e1, e1)))
+    a, b, c = e1[0] / scale, e1[1] / scale, e1[2] / scale
+    basis = np.array([[a, gy * c - gz * b], [b, gz * a - gx * c], [c, gx * b - gy * a]])
     basis.flags.writeable = False
     if len(_BASIS_CACHE) >= _BASIS_CACHE_SIZE:
         del _BASIS_CACHE[next(iter(_BASIS_CACHE))]

@@ -73,20 +73,32 @@ class _Tick:
     margin_before: float
     gravity: Array
     com: Array
-    centre: Array
-    radius: Array
-    z_above: Array
-    z_below: Array
+    faces: _Faces
     bearing: NDArray[np.bool_]
     all_feet: Array | None
     stance: NDArray[np.bool_]
 
 
-def _excess(feet: Array, centre: Array, radius: Array, z_above: Array, z_below: Array) -> Array:
+def _excess(feet: Array, faces: _Faces) -> Array:
     """:meth:`CylinderWorkspaces.excess` of these feet against these workspaces' faces."""
-    dz = feet[:, 2] - centre[:, 2]
-    wall = np.hypot(feet[:, 0] - centre[:, 0], feet[:, 1] - centre[:, 1]) - radius
-    return np.maximum(np.maximum(wall, dz - z_above), -z_below - dz)
+    d = feet - faces.centre
+    dz = d[:, 2]
+    wall = np.hypot(d[:, 0], d[:, 1]) - faces.radius
+    return np.maximum(np.maximum(wall, dz - faces.z_above), faces.minus_z_below - dz)
+
+
+@dataclass(frozen=True)
+class _Faces:
+    """The workspaces of some legs: centres (k, 3), radii, heights above and below [m]."""
+
+    centre: Array
+    radius: Array
+    z_above: Array
+    minus_z_below: Array
+
+    @classmethod
+    def of(cls, ws: CylinderWorkspaces, legs: NDArray[np.bool_]) -> _Faces:
+        return cls(ws.centre[legs], ws.radius[legs], ws.z_above[legs], -ws.z_below[legs])
 
 
 def _yaw_of(rot: Array) -> float:
@@ -130,6 +142,7 @@ class BodyMotion:
         self._ws = workspaces
         self._length = length
         self.commanded_tilt = np.zeros(2)
+        self._faces: dict[bytes, _Faces] = {}
 
     def reset(self) -> None:
         self.commanded_tilt = np.zeros(2)
@@ -228,24 +241,23 @@ class BodyMotion:
 
     def _tick(self, legs: Legs, support: Array, gravity: Array, com: Array) -> _Tick:
         """The supporting feet and their workspaces, and the margin before the move."""
-        stance, ws = legs.stance, self._ws
+        stance = legs.stance
+        key = stance.tobytes()
+        faces = self._faces.get(key)
+        if faces is None:
+            faces = self._faces[key] = _Faces.of(self._ws, stance)
         feet = legs.feet[stance]
-        centre = ws.centre[stance]
-        radius, z_above, z_below = ws.radius[stance], ws.z_above[stance], ws.z_below[stance]
         bearing = legs.bearing
         # Bearing legs are supporting legs, except one lifted this tick (its foot then
         # stays where it was): only that case needs the whole set of feet.
-        subset = bool(np.all(stance | ~bearing))
+        subset = not (bearing & ~stance).any()
         return _Tick(
             feet=feet,
-            excess_before=_excess(feet, centre, radius, z_above, z_below),
+            excess_before=_excess(feet, faces),
             margin_before=static_margin(com, support, gravity),
             gravity=gravity,
             com=com,
-            centre=centre,
-            radius=radius,
-            z_above=z_above,
-            z_below=z_below,
+            faces=faces,
             bearing=bearing[stance] if subset else bearing,
             all_feet=None if subset else legs.feet,
             stance=stance,
@@ -258,8 +270,8 @@ class BodyMotion:
         under a millimetre in the body frame, and it is computed afresh every tick.
         """
         moved = transform_points(transform, tick.feet)
-        excess = _excess(moved, tick.centre, tick.radius, tick.z_above, tick.z_below)
-        if np.any((excess > 0.0) & (excess > tick.excess_before + 1e-12)):
+        excess = _excess(moved, tick.faces)
+        if ((excess > 0.0) & (excess > tick.excess_before + 1e-12)).any():
             return False
         if tick.all_feet is None:
             bearing_feet = moved[tick.bearing]

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import Enum
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import NDArray
@@ -131,6 +132,11 @@ class SwingLimits:
     bottom_z: Array
     top_z: Array
 
+    @cached_property
+    def bottom_z_list(self) -> list[float]:
+        """:attr:`bottom_z` as plain floats."""
+        return [float(z) for z in self.bottom_z]
+
     @property
     def xy_start(self) -> float:
         return 0.1 * self.swing_time
@@ -154,30 +160,40 @@ def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
     swing.elapsed += dt
     swing.age += dt
     swing.phase_time += dt
+    # Plain floats (the same operations as on the array), written back at the end.
+    fx, fy, fz = foot.tolist()
+    bottom = limits.bottom_z_list[leg]
     if swing.phase is SwingPhase.LIFT:
-        foot[2] = min(foot[2] + limits.vertical_speed * dt, swing.apex_z)
-        if foot[2] >= swing.apex_z - 1e-9:
+        fz = min(fz + limits.vertical_speed * dt, swing.apex_z)
+        if fz >= swing.apex_z - 1e-9:
             swing.set_phase(SwingPhase.TRANSFER)
-    at_bottom = swing.phase is SwingPhase.LOWER and foot[2] <= limits.bottom_z[leg] + 1e-9
+    at_bottom = swing.phase is SwingPhase.LOWER and fz <= bottom + 1e-9
     if swing.phase is SwingPhase.LOWER:
-        foot[2] = max(foot[2] - limits.vertical_speed * dt, limits.bottom_z[leg])
+        fz = max(fz - limits.vertical_speed * dt, bottom)
     moves = (
         swing.phase is not SwingPhase.LIFT if swing.retrying else swing.elapsed > limits.xy_start
     )
     if moves:
-        delta = swing.target[:2] - foot[:2]
-        dist = float(np.hypot(*delta))
+        target = swing.target
+        tx, ty = float(target[0]), float(target[1])
+        dx, dy = tx - fx, ty - fy
+        dist = abs(complex(dx, dy))  # hypot
         time_left = limits.xy_end - swing.elapsed + dt
         speed = limits.horizontal_speed
         if time_left > dt and not swing.retrying:
             speed = max(speed, dist / time_left)
         step = speed * dt
-        foot[:2] = swing.target[:2] if dist <= step else foot[:2] + delta * (step / dist)
+        if dist <= step:
+            fx, fy = tx, ty
+        else:
+            share = step / dist
+            fx, fy = fx + dx * share, fy + dy * share
         due = swing.retrying or swing.elapsed >= limits.lower_start - 1e-9
         if swing.phase is SwingPhase.TRANSFER and due:
             # Lower once the foot will be over its target by the time it reaches the ground.
-            lower_time = (foot[2] - limits.bottom_z[leg]) / limits.vertical_speed
+            lower_time = (fz - bottom) / limits.vertical_speed
             if dist - step <= speed * max(lower_time, dt):
                 swing.set_phase(SwingPhase.LOWER)
+    foot[0], foot[1], foot[2] = fx, fy, fz
     # Refused only after a whole tick at the bottom, so a contact made there is sensed first.
     return at_bottom
