@@ -24,7 +24,7 @@ Point = Sequence[float]
 
 def _hull_list(points: Sequence[Point]) -> list[Point]:
     """Monotone-chain hull on plain floats (the hot path: a few points, every tick)."""
-    pts = sorted(points)
+    pts: list[Point] = sorted(points)  # type: ignore[type-var]
     if len(pts) <= 2:
         return pts
 

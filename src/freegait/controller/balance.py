@@ -113,7 +113,9 @@ def posture_terms(support: Array, ref_z: Array) -> tuple[list[float], list[float
     return [g_z, g_roll, g_pitch], curvature
 
 
-def progress_terms(feet: Array, refs: Array, twist: tuple[float, float, float]) -> tuple[float, float]:
+def progress_terms(
+    feet: Array, refs: Array, twist: tuple[float, float, float]
+) -> tuple[float, float]:
     """``(progress_gradient(feet, refs, twist), progress_curvature(feet, twist))``, the same
     values computed together."""
     vx, vy, omega = twist

@@ -45,7 +45,8 @@ class Odometry:
         if inverse is None:
             if len(self._inverses) >= 4:
                 del self._inverses[next(iter(self._inverses))]
-            inverse = self._inverses[key] = np.linalg.inv(since)
+            inverse = np.asarray(np.linalg.inv(since), dtype=np.float64)
+            self._inverses[key] = inverse
         return inverse
 
     def start_path(self) -> None:

@@ -16,6 +16,11 @@ from freegait.robot.workspace import CylinderWorkspaces
 
 Array = NDArray[np.float64]
 
+try:  # numpy.einsum's kernel, without the wrapper's argument parsing (the same sums)
+    from numpy._core.multiarray import c_einsum
+except ImportError:  # numpy < 2
+    from numpy.core.multiarray import c_einsum  # type: ignore[no-redef,unused-ignore]
+
 #: Inverse kinematics answers remembered per robot (see :meth:`RobotModel.ik`).
 IK_CACHE_SIZE = 4
 
@@ -257,7 +262,7 @@ class RobotModel:
             return np.asarray(total / self.total_mass)
         pts = arrays.joint_points(q)
         mid = 0.5 * (pts[:, :-1, :] + pts[:, 1:, :])  # (n, 3 links, 3)
-        return np.asarray(np.einsum("nl,nlk->k", self._link_mass, mid) / self._total_mass)
+        return np.asarray(c_einsum("nl,nlk->k", self._link_mass, mid) / self._total_mass)
 
     def fk(self, q: ArrayLike) -> Array:
         """Foot positions (n, 3) [m] in the body frame for joint angles (n, 3) [rad]."""
