@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -104,3 +105,37 @@ def test_optional_fields_on_some_ticks_only_are_refused() -> None:
 def test_event_kinds_cover_what_a_debugger_needs() -> None:
     assert set(EVENT_KINDS) == {"lift", "touchdown", "return", "refusal", "catch", "abort",
                                 "escape", "restep", "deadlock"}
+
+
+def _row(n: int = 6, t: float = 0.0) -> dict[str, Any]:
+    return dict(
+        time=t, body_xyz=np.zeros(3), body_rpy=(0.0, 0.1, 0.2), com_xyz=np.ones(3),
+        feet_in_world=np.full((n, 3), t), contact=np.ones(n, bool), stance=np.ones(n, bool),
+        margin=0.05, fallen=False, violation=False, command_index=0, steps=int(t),
+        retries=0, escapes=0, escaping=False,
+    )
+
+
+def test_recorder_grows_past_its_capacity_and_keeps_every_tick() -> None:
+    recorder = LogRecorder(capacity=3)
+    for k in range(10):
+        recorder.record(**_row(t=float(k)), catches=k, phase=["support"] * 6)
+    log = recorder.build({})
+    assert log.n_ticks == 10
+    assert log.time.tolist() == [float(k) for k in range(10)]
+    assert log.feet_in_world.shape == (10, 6, 3) and log.feet_in_world[7, 2, 1] == 7.0
+    assert log.steps.dtype == np.int64 and log.contact.dtype == bool
+    assert log.catches is not None and log.catches.tolist() == list(range(10))
+    assert log.phase is not None and log.phase.dtype == np.int8
+
+
+def test_recorder_refuses_a_tick_of_another_shape_and_keeps_nothing_of_it() -> None:
+    recorder = LogRecorder()
+    recorder.record(**_row())
+    bad = _row()
+    bad["feet_in_world"] = np.zeros((5, 3))
+    with pytest.raises(ValueError, match="feet_in_world"):
+        recorder.record(**bad)
+    recorder.record(**_row(t=1.0))
+    log = recorder.build({})
+    assert log.time.tolist() == [0.0, 1.0] and log.body_xyz.shape == (2, 3)

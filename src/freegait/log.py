@@ -169,52 +169,112 @@ class EpisodeLog:
         return self.events[keep]
 
 
-class LogRecorder:
-    """Accumulates ticks and builds an :class:`EpisodeLog`."""
+#: dtypes of the arrays every log has (float64 when not named).
+_DTYPES: dict[str, Any] = {
+    "contact": bool,
+    "stance": bool,
+    "fallen": bool,
+    "violation": bool,
+    "escaping": bool,
+    "command_index": np.int64,
+    "steps": np.int64,
+    "retries": np.int64,
+    "escapes": np.int64,
+}
 
-    def __init__(self) -> None:
-        self._rows: dict[str, list[Any]] = {name: [] for name in _ARRAYS}
-        self._optional: dict[str, list[Any]] = {}
+
+class _Column:
+    """One per-tick array, preallocated and filled in place (its capacity doubles when
+    full), so that a long episode holds its log as arrays, not as rows of objects."""
+
+    def __init__(self, first: Any, dtype: Any, capacity: int) -> None:
+        value = np.asarray(first, dtype=dtype)
+        self.shape = value.shape
+        self.data = np.empty((max(capacity, 1), *self.shape), dtype=dtype)
+        self.size = 0
+
+    def append(self, name: str, value: Any) -> None:
+        shape = getattr(value, "shape", None)
+        if shape is None:
+            shape = np.shape(value)
+        if shape != self.shape:
+            raise ValueError(f"record: field {name!r} has shape {shape}, "
+                             f"but {self.shape} on the first tick")
+        if self.size == len(self.data):
+            grown = np.empty((2 * len(self.data), *self.shape), dtype=self.data.dtype)
+            grown[: self.size] = self.data
+            self.data = grown
+        self.data[self.size] = value
+        self.size += 1
+
+    def array(self) -> NDArray[Any]:
+        return self.data[: self.size].copy()
+
+
+class LogRecorder:
+    """Accumulates ticks and builds an :class:`EpisodeLog`.
+
+    Args:
+        capacity: ticks to preallocate for (the arrays grow past it as needed).
+    """
+
+    def __init__(self, capacity: int = 1024) -> None:
+        self._capacity = capacity
+        self._columns: dict[str, _Column] = {}
+        self._optional: set[str] = set()
         self._events: list[tuple[float, int, str]] = []
         self._ticks = 0
 
     def record(self, events: Any = (), **row: Any) -> None:
         """One tick: every field of :class:`EpisodeLog`'s arrays, optionally the optional
         arrays (the same ones on every tick) and this tick's ``events``."""
-        unknown = set(row) - set(_ARRAYS) - set(OPTIONAL_ARRAYS)
+        unknown = set(row) - _KNOWN
         if unknown:
             raise ValueError(f"record: unknown field {sorted(unknown)[0]!r}")
         given = {name for name in OPTIONAL_ARRAYS if name in row}
-        if self._ticks and given != set(self._optional):
-            raise ValueError(f"record: optional fields {sorted(given ^ set(self._optional))} "
+        if self._ticks and given != self._optional:
+            raise ValueError(f"record: optional fields {sorted(given ^ self._optional)} "
                              "must be given on every tick or on none")
-        for name in _ARRAYS:
-            self._rows[name].append(row[name])
-        for name in given:
-            value = phase_codes(row[name]) if name == "phase" else row[name]
-            self._optional.setdefault(name, []).append(value)
+        missing = [name for name in _ARRAYS if name not in row]
+        if missing:
+            raise ValueError(f"record: missing field {missing[0]!r}")
+        checked = []
         for t, leg, kind in events:
             if kind not in EVENT_KINDS:
                 raise ValueError(f"events: unknown kind {kind!r}; allowed: {list(EVENT_KINDS)}")
-            self._events.append((float(t), int(leg), str(kind)))
+            checked.append((float(t), int(leg), str(kind)))
+        if not self._ticks:
+            self._start(row, given)
+        columns = self._columns
+        try:
+            for name in _ARRAYS:
+                columns[name].append(name, row[name])
+            for name in given:
+                value = phase_codes(row[name]) if name == "phase" else row[name]
+                columns[name].append(name, value)
+        except (ValueError, TypeError):
+            for column in columns.values():  # nothing of a refused tick is kept
+                column.size = self._ticks
+            raise
+        self._events.extend(checked)
         self._ticks += 1
 
+    def _start(self, row: dict[str, Any], given: set[str]) -> None:
+        """The first tick fixes each array's shape."""
+        cap = self._capacity
+        self._columns = {name: _Column(row[name], _DTYPES.get(name, float), cap)
+                         for name in _ARRAYS}
+        for name in given:
+            first = phase_codes(row[name]) if name == "phase" else row[name]
+            self._columns[name] = _Column(first, OPTIONAL_ARRAYS[name], cap)
+        self._optional = given
+
     def build(self, meta: dict[str, Any]) -> EpisodeLog:
-        dtypes = {
-            "contact": bool,
-            "stance": bool,
-            "fallen": bool,
-            "violation": bool,
-            "escaping": bool,
-            "command_index": np.int64,
-            "steps": np.int64,
-            "retries": np.int64,
-            "escapes": np.int64,
-        }
-        arrays = {
-            name: np.asarray(values, dtype=dtypes.get(name, float))
-            for name, values in self._rows.items()
-        }
-        for name, values in self._optional.items():
-            arrays[name] = np.asarray(values, dtype=OPTIONAL_ARRAYS[name])
+        if not self._ticks:
+            arrays = {name: np.asarray([], dtype=_DTYPES.get(name, float)) for name in _ARRAYS}
+            return EpisodeLog(**arrays, meta=meta, events=event_array(self._events))
+        arrays = {name: column.array() for name, column in self._columns.items()}
         return EpisodeLog(**arrays, meta=meta, events=event_array(self._events))
+
+
+_KNOWN = frozenset(_ARRAYS) | frozenset(OPTIONAL_ARRAYS)
