@@ -42,9 +42,10 @@ def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> Array:
 def matrix_to_rpy(rotation: ArrayLike) -> tuple[float, float, float]:
     """Inverse of :func:`rpy_to_matrix`: ``(roll, pitch, yaw)`` [rad]."""
     m = np.asarray(rotation, dtype=float)
-    pitch = float(np.arcsin(np.clip(-m[2, 0], -1.0, 1.0)))
-    roll = float(np.arctan2(m[2, 1], m[2, 2]))
-    yaw = float(np.arctan2(m[1, 0], m[0, 0]))
+    sin_pitch = -float(m[2, 0])
+    pitch = float(np.arcsin(min(max(sin_pitch, -1.0), 1.0)))
+    # Both arctangents in one call (elementwise: the same values as two).
+    roll, yaw = np.arctan2((m[2, 1], m[1, 0]), (m[2, 2], m[0, 0])).tolist()
     return roll, pitch, yaw
 
 

@@ -122,14 +122,16 @@ class LegArrays:
         """Heading cosine and sine, and the knee's and foot's distance and height in the
         leg plane [m], for joint angles ``q`` (..., n, 3) [rad]."""
         q = np.asarray(q, dtype=float)
-        q1, q2, q3 = q[..., 0], q[..., 1], q[..., 2]
-        heading = self.yaw + q1
-        ch, sh = np.cos(heading), np.sin(heading)
-        rho_knee = self.coxa + self.femur * np.cos(q2)
-        z_knee = self.femur * np.sin(q2)
-        bend = q2 - q3
-        rho_foot = rho_knee + self.tibia * np.cos(bend)
-        z_foot = z_knee + self.tibia * np.sin(bend)
+        # The three angles' cosines and sines in one call each (elementwise: the same values).
+        angles = np.empty((3, *q.shape[:-1]))
+        np.add(self.yaw, q[..., 0], out=angles[0])
+        angles[1] = q[..., 1]
+        np.subtract(q[..., 1], q[..., 2], out=angles[2])
+        (ch, c2, cb), (sh, s2, sb) = np.cos(angles), np.sin(angles)
+        rho_knee = self.coxa + self.femur * c2
+        z_knee = self.femur * s2
+        rho_foot = rho_knee + self.tibia * cb
+        z_foot = z_knee + self.tibia * sb
         return ch, sh, rho_knee, z_knee, rho_foot, z_foot
 
     def joint_points(self, q: ArrayLike) -> Array:

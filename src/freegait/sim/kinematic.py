@@ -99,7 +99,7 @@ class KinematicSimulator:
         targets = np.asarray(action.feet_in_body, dtype=float)
         planted = self._contact & action.stance
         before = self._body
-        if planted.sum() >= 3:
+        if np.count_nonzero(planted) >= 3:
             world = self._feet[planted]
             body = targets[planted]
             wc, bc = world.mean(axis=0), body.mean(axis=0)
@@ -139,9 +139,12 @@ class KinematicSimulator:
 def _kabsch(world: Array, body: Array) -> Array:
     """Rotation R minimising sum |world_i - R body_i|^2 for centred point sets (Kabsch)."""
     u, _, vt = np.linalg.svd(body.T @ world)
-    # det(vt.T u.T) is +-1 (orthogonal factors): its sign on plain floats.
-    d = 1.0 if _det3((vt.T @ u.T).tolist()) > 0.0 else -1.0
-    return vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+    # det(vt.T u.T) is +-1 (orthogonal factors): its sign on plain floats. A proper rotation
+    # is that product itself (the identity between the factors changes no value).
+    rotation = vt.T @ u.T
+    if _det3(rotation.tolist()) > 0.0:
+        return rotation
+    return vt.T @ np.diag([1.0, 1.0, -1.0]) @ u.T
 
 
 def _det3(m: list[list[float]]) -> float:
