@@ -43,6 +43,10 @@ from freegait.stability import convex_hull
 #: Frames from which :meth:`VideoRecorder.close` shows a progress bar (progress=None).
 PROGRESS_FRAMES = 50
 
+#: Facets of drawn capsules and spheres (MuJoCo's ``numslices``, ``numstacks``; defaults 28
+#: and 16): at 640 x 360 the legs look as round with fewer, and a frame costs less.
+CURVE_SLICES, CURVE_STACKS = 12, 8
+
 _ARROW_RGBA = np.array([0.95, 0.15, 0.10, 1.0], dtype=np.float32)
 _SUPPORT_RGBA = np.array([0.10, 0.80, 0.20, 1.0], dtype=np.float32)
 
@@ -106,6 +110,8 @@ class VideoRecorder:
         self.height = _check_size("video.height", height)
         if not isinstance(fps, (int, float)) or not math.isfinite(fps) or fps <= 0:
             raise ConfigError("video.fps", f"must be a number > 0, got {fps!r}")
+        if not isinstance(antialias, int) or isinstance(antialias, bool) or antialias < 0:
+            raise ConfigError("video.antialias", f"must be an integer >= 0, got {antialias!r}")
         self.fps = float(fps)
         self.sim = sim
         self.out_dir = Path(out_dir)
@@ -114,37 +120,12 @@ class VideoRecorder:
         self.poster_path = self.out_dir / poster_name
         self.poster_time = poster_time
         self.quality = float(quality)
-        if not isinstance(antialias, int) or isinstance(antialias, bool) or antialias < 0:
-            raise ConfigError("video.antialias", f"must be an integer >= 0, got {antialias!r}")
         self.preset = str(preset)
-
-        model = sim.model
-        vis = model.vis.global_
-        vis.offwidth = max(int(vis.offwidth), self.width)
-        vis.offheight = max(int(vis.offheight), self.height)
-        model.vis.quality.offsamples = antialias
-        # The drawn terrain: a fine patch that follows the robot over a coarse far field
-        # (freegait.sim.mujoco_model.VisualTerrain); placed before the context uploads it.
-        self._view, self._far = visual_terrain(model, sim.terrain)
-        self._patch_centre = np.array(sim.data.xpos[model.body("torso").id][:2], dtype=float)
-        place_visual_patch(model, sim.terrain, self._view, self._far, *self._patch_centre)
-        self._renderer = mujoco.Renderer(model, height=self.height, width=self.width)
+        self._renderer = self._make_renderer(antialias, shadows)
         # One frame buffer for the whole video: rendering writes into it, ffmpeg reads it.
         self._frame = np.empty((self.height, self.width, 3), dtype=np.uint8)
-        self.camera = mujoco.MjvCamera()
-        self.camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-        self.camera.trackbodyid = model.body("torso").id
-        robot = sim.robot
-        self.camera.distance = (
-            float(distance) if distance is not None
-            else 3.5 * robot.characteristic_length + 0.5 * robot.body_length
-        )
-        self.camera.azimuth = float(azimuth)
-        self.camera.elevation = float(elevation)
-        self.camera.lookat[:] = sim.data.xpos[self.camera.trackbodyid]
+        self.camera = self._make_camera(distance, azimuth, elevation)
         self._option = mujoco.MjvOption()
-        self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = bool(shadows)
-
         self._next_time: float | None = None
         self._frames = 0
         self._pending: list[tuple[float, NDArray[np.float64], Any, Any]] = []
@@ -154,6 +135,42 @@ class VideoRecorder:
         self._writer: Generator[Any, Any, Any] | None = None
         self._tmp_video: Path | None = None
         self._closed = False
+
+    def _make_renderer(self, antialias: int, shadows: bool) -> mujoco.Renderer:
+        """The offscreen renderer, with the model's drawing settings and the drawn terrain's
+        fine patch placed under the robot before the context uploads it."""
+        model = self.sim.model
+        vis = model.vis.global_
+        vis.offwidth = max(int(vis.offwidth), self.width)
+        vis.offheight = max(int(vis.offheight), self.height)
+        model.vis.quality.offsamples = antialias
+        model.vis.quality.numslices = min(int(model.vis.quality.numslices), CURVE_SLICES)
+        model.vis.quality.numstacks = min(int(model.vis.quality.numstacks), CURVE_STACKS)
+        # The drawn terrain: a fine patch that follows the robot over a coarse far field
+        # (freegait.sim.mujoco_model.VisualTerrain).
+        self._view, self._far = visual_terrain(model, self.sim.terrain)
+        torso = model.body("torso").id
+        self._patch_centre = np.array(self.sim.data.xpos[torso][:2], dtype=float)
+        place_visual_patch(model, self.sim.terrain, self._view, self._far, *self._patch_centre)
+        renderer = mujoco.Renderer(model, height=self.height, width=self.width)
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = bool(shadows)
+        return renderer
+
+    def _make_camera(self, distance: float | None, azimuth: float,
+                     elevation: float) -> mujoco.MjvCamera:
+        """A camera tracking the robot's body (see the class's arguments)."""
+        camera = mujoco.MjvCamera()
+        camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+        camera.trackbodyid = self.sim.model.body("torso").id
+        robot = self.sim.robot
+        camera.distance = (
+            float(distance) if distance is not None
+            else 3.5 * robot.characteristic_length + 0.5 * robot.body_length
+        )
+        camera.azimuth = float(azimuth)
+        camera.elevation = float(elevation)
+        camera.lookat[:] = self.sim.data.xpos[camera.trackbodyid]
+        return camera
 
     # ---- rendering ------------------------------------------------------------------------
     def render(self, direction: ArrayLike | float | None = None,

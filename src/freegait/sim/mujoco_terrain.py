@@ -43,6 +43,10 @@ VISUAL_FAR = "terrain_far"
 #: Side [m] of the fine patch drawn around the robot, and the far field's spacing [m].
 VISUAL_NEAR_SIZE = 1.6
 VISUAL_FAR_RESOLUTION = 0.05
+#: Coarsest spacing [m] of the drawn patch near the robot (finer collision grids are drawn
+#: at this spacing: a quarter of the triangles of a 1 cm grid, and the look of 5 cm cells
+#: and 2 cm bumps is kept; docs/performance.md).
+VISUAL_NEAR_RESOLUTION = 0.02
 #: Side [m] of a checker square of the drawn ground.
 CHECKER = 0.1
 #: The far field is drawn this much [m] lower where the patch covers it.
@@ -240,14 +244,15 @@ def _add_visual_terrain(spec: mujoco.MjSpec, terrain: object,
     fy1 = (math.ceil(sy1 / far_res - 0.5) + 0.5) * far_res
     far = np.asarray(terrain.heightfield(fx0, fx1, fy0, fy1, far_res).heights,  # type: ignore[attr-defined]
                      dtype=float)
+    near_res = max(VISUAL_NEAR_RESOLUTION, resolution)
     near_size = min(VISUAL_NEAR_SIZE, sx1 - sx0, sy1 - sy0)
-    near_size = max(2, round(near_size / resolution)) * resolution
-    view = VisualTerrain(lo=lo, span=span, resolution=resolution, near_size=near_size,
+    near_size = max(2, round(near_size / near_res)) * near_res
+    view = VisualTerrain(lo=lo, span=span, resolution=near_res, near_size=near_size,
                          far_resolution=far_res, far_origin=(fx0, fy0),
                          far_shape=far.shape)
     x0, y0 = view.near_corner(0.0, 0.0)
     base, scale = _visual_scale(lo, span)
-    _add_hfield_geom(spec, VISUAL_NEAR, x0, y0, resolution, view.near_data(terrain, x0, y0),
+    _add_hfield_geom(spec, VISUAL_NEAR, x0, y0, near_res, view.near_data(terrain, x0, y0),
                      base, scale)
     _add_hfield_geom(spec, VISUAL_FAR, fx0, fy0, far_res, view.far_data(far, x0, y0),
                      base, scale)
@@ -265,8 +270,7 @@ def visual_terrain(model: mujoco.MjModel, terrain: object) -> tuple[VisualTerrai
     coll = model.hfield(TERRAIN_GEOM)
     lo = float(model.geom(TERRAIN_GEOM).pos[2])
     span = float(coll.size[2])
-    _, _, res, _, _ = grid(TERRAIN_GEOM)
-    _, _, _, _, near_n = grid(VISUAL_NEAR)
+    _, _, res, _, near_n = grid(VISUAL_NEAR)
     fx0, fy0, far_res, fny, fnx = grid(VISUAL_FAR)
     far = np.asarray(terrain.heightfield(  # type: ignore[attr-defined]
         fx0, fx0 + (fnx - 1) * far_res, fy0, fy0 + (fny - 1) * far_res, far_res).heights,
