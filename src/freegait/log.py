@@ -183,52 +183,30 @@ _DTYPES: dict[str, Any] = {
 }
 
 
-class _Column:
-    """One per-tick array, preallocated and filled in place (its capacity doubles when
-    full), so that a long episode holds its log as arrays, not as rows of objects."""
-
-    def __init__(self, first: Any, dtype: Any, capacity: int) -> None:
-        value = np.asarray(first, dtype=dtype)
-        self.shape = value.shape
-        self.data = np.empty((max(capacity, 1), *self.shape), dtype=dtype)
-        self.size = 0
-
-    def append(self, name: str, value: Any) -> None:
-        shape = getattr(value, "shape", None)
-        if shape is None:
-            shape = np.shape(value)
-        if shape != self.shape:
-            raise ValueError(f"record: field {name!r} has shape {shape}, "
-                             f"but {self.shape} on the first tick")
-        if self.size == len(self.data):
-            grown = np.empty((2 * len(self.data), *self.shape), dtype=self.data.dtype)
-            grown[: self.size] = self.data
-            self.data = grown
-        self.data[self.size] = value
-        self.size += 1
-
-    def array(self) -> NDArray[Any]:
-        return self.data[: self.size].copy()
-
-
 class LogRecorder:
     """Accumulates ticks and builds an :class:`EpisodeLog`.
 
+    Each tick is written as one row of a preallocated structured array (its capacity
+    doubles when full), so that a long episode holds its log as arrays, not as rows of
+    Python objects; :meth:`build` takes the fields out as the log's arrays.
+
     Args:
-        capacity: ticks to preallocate for (the arrays grow past it as needed).
+        capacity: ticks to preallocate for (the buffer grows past it as needed).
     """
 
     def __init__(self, capacity: int = 1024) -> None:
-        self._capacity = capacity
-        self._columns: dict[str, _Column] = {}
+        self._capacity = max(int(capacity), 1)
+        self._names: tuple[str, ...] = ()
+        self._shaped: list[tuple[int, tuple[int, ...]]] = []
         self._optional: set[str] = set()
+        self._rows: NDArray[Any] | None = None
         self._events: list[tuple[float, int, str]] = []
         self._ticks = 0
 
     def record(self, events: Any = (), **row: Any) -> None:
         """One tick: every field of :class:`EpisodeLog`'s arrays, optionally the optional
         arrays (the same ones on every tick) and this tick's ``events``."""
-        unknown = set(row) - _KNOWN
+        unknown = row.keys() - _KNOWN
         if unknown:
             raise ValueError(f"record: unknown field {sorted(unknown)[0]!r}")
         given = {name for name in OPTIONAL_ARRAYS if name in row}
@@ -243,37 +221,44 @@ class LogRecorder:
             if kind not in EVENT_KINDS:
                 raise ValueError(f"events: unknown kind {kind!r}; allowed: {list(EVENT_KINDS)}")
             checked.append((float(t), int(leg), str(kind)))
-        if not self._ticks:
+        if "phase" in given:
+            row["phase"] = phase_codes(row["phase"])
+        if self._rows is None:
             self._start(row, given)
-        columns = self._columns
-        try:
-            for name in _ARRAYS:
-                columns[name].append(name, row[name])
-            for name in given:
-                value = phase_codes(row[name]) if name == "phase" else row[name]
-                columns[name].append(name, value)
-        except (ValueError, TypeError):
-            for column in columns.values():  # nothing of a refused tick is kept
-                column.size = self._ticks
-            raise
+        values = tuple([row[name] for name in self._names])
+        for i, shape in self._shaped:
+            value = values[i]
+            if (value.shape if type(value) is np.ndarray else np.shape(value)) != shape:
+                raise ValueError(f"record: field {self._names[i]!r} has shape "
+                                 f"{np.shape(value)}, but {shape} on the first tick")
+        rows = self._rows
+        assert rows is not None
+        if self._ticks == len(rows):
+            grown = np.empty(2 * len(rows), dtype=rows.dtype)
+            grown[: self._ticks] = rows
+            self._rows = rows = grown
+        rows[self._ticks] = values
         self._events.extend(checked)
         self._ticks += 1
 
     def _start(self, row: dict[str, Any], given: set[str]) -> None:
-        """The first tick fixes each array's shape."""
-        cap = self._capacity
-        self._columns = {name: _Column(row[name], _DTYPES.get(name, float), cap)
-                         for name in _ARRAYS}
-        for name in given:
-            first = phase_codes(row[name]) if name == "phase" else row[name]
-            self._columns[name] = _Column(first, OPTIONAL_ARRAYS[name], cap)
-        self._optional = given
+        """The first tick fixes each field's shape: the row's structured dtype."""
+        names = (*_ARRAYS, *(name for name in OPTIONAL_ARRAYS if name in given))
+        dtypes = {**{name: _DTYPES.get(name, np.float64) for name in _ARRAYS},
+                  **OPTIONAL_ARRAYS}
+        shapes = tuple(np.shape(row[name]) for name in names)
+        self._rows = np.empty(self._capacity, dtype=np.dtype(
+            [(name, dtypes[name], shape) for name, shape in zip(names, shapes, strict=True)]
+        ))
+        self._names, self._optional = names, given
+        self._shaped = [(i, shape) for i, shape in enumerate(shapes) if shape]
 
     def build(self, meta: dict[str, Any]) -> EpisodeLog:
-        if not self._ticks:
+        if self._rows is None:
             arrays = {name: np.asarray([], dtype=_DTYPES.get(name, float)) for name in _ARRAYS}
-            return EpisodeLog(**arrays, meta=meta, events=event_array(self._events))
-        arrays = {name: column.array() for name, column in self._columns.items()}
+        else:
+            rows = self._rows[: self._ticks]
+            arrays = {name: np.ascontiguousarray(rows[name]) for name in self._names}
         return EpisodeLog(**arrays, meta=meta, events=event_array(self._events))
 
 
