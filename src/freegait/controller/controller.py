@@ -138,7 +138,7 @@ class FreeGaitController:
             )
         )
         self._body = BodyMotion(cfg, refs, self._ws, self._length)
-        self._lost = LostFootholdReflex(cfg, robot.neighbours)
+        self._lost = LostFootholdReflex(cfg, robot.neighbours, self._limits.bottom_z)
         self._catch = CatchReflex(cfg)
         self._deadlock = DeadlockMonitor(cfg, self._length)
         self._contacts = ContactFilter(robot.n_legs, cfg.contact_off_time)
@@ -207,8 +207,15 @@ class FreeGaitController:
         gravity = gravity_in_body(sensors.roll, sensors.pitch)
         contact = self._contacts.update(t, obs.contact)
         touched = self._touchdowns(obs)
-        self._lost.update(t, legs, contact, self._restep, self._abort)
         com = self._com()
+
+        def stable_without(leg: int) -> bool:
+            # A re-step, like any lift, leaves feet known to bear around the centre of mass.
+            support = legs.stance & legs.sensed
+            support[leg] = False
+            return static_margin(com, legs.feet[support], gravity) >= self.config.min_margin
+
+        self._lost.update(t, dt, legs, contact, self._restep, self._abort, stable_without)
         attitude = np.array([sensors.roll, sensors.pitch])
         tilt = self._body.commanded_tilt
         for leg in self._catch.update(t, dt, attitude, tilt, legs, com, gravity):
@@ -228,7 +235,7 @@ class FreeGaitController:
         self._recover(t, plan)
         if self._deadlock.escapes != escapes:
             self._event(-1, "escape")
-        self._advance_swings(dt, body.transform)
+        self._advance_swings(dt, body.transform, obs.feet_in_body)
         joints, reachable = self.robot.ik(legs.feet)
         return Action(
             feet_in_body=legs.feet.copy(),
@@ -352,11 +359,11 @@ class FreeGaitController:
         measured = yaw_rate * dt if self.config.use_gyro and yaw_rate is not None else None
         self._odometry.move(transform, measured)
 
-    def _advance_swings(self, dt: float, transform: Array) -> None:
+    def _advance_swings(self, dt: float, transform: Array, sensed_feet: Array) -> None:
         legs = self._legs
         for leg, swing in list(legs.swings.items()):
             swing.move_with_body(transform)
             if advance(swing, leg, dt, self._limits):
-                self._footholds.refuse(leg, swing)
+                self._footholds.refuse(leg, swing, sensed_feet[leg])
                 self._event(leg, "refusal")
             legs.feet[leg] = swing.foot
