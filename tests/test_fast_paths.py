@@ -7,6 +7,8 @@ degenerate cases (straight lines, turns on the spot).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -110,3 +112,18 @@ def test_remembered_inverse_kinematics_are_fresh_copies_of_the_same_answer() -> 
     assert np.allclose(robot.fk(q2), feet, atol=1e-12)  # round trip
     assert np.array_equal(robot.fk(q2), robot.leg_arrays.joint_points(q2)[:, 3, :])
     assert np.array_equal(robot.com_of_feet(feet), robot.com_in_body(q2))
+
+
+def test_math_cosine_and_sine_equal_numpys() -> None:
+    """The plain-float rotations (geometry.rot_*, odometry) rely on this."""
+    rng = np.random.default_rng(0)
+    angles = np.concatenate([rng.uniform(-7.0, 7.0, 20000), [0.0, -0.0, np.pi, 1e-300]])
+    assert np.array_equal(np.cos(angles), [math.cos(a) for a in angles.tolist()])
+    assert np.array_equal(np.sin(angles), [math.sin(a) for a in angles.tolist()])
+
+
+def test_plain_float_hypot_equals_numpys() -> None:
+    """abs(complex(x, y)) is the C library's hypot, as numpy's hypot."""
+    rng = np.random.default_rng(1)
+    x, y = rng.normal(size=(2, 20000)) * 10.0 ** rng.uniform(-6, 2, (2, 20000))
+    assert np.array_equal(np.hypot(x, y), [abs(complex(a, b)) for a, b in zip(x, y, strict=True)])

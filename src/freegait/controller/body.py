@@ -69,7 +69,7 @@ class _Tick:
     workspaces' faces, and those of the feet that bear among them."""
 
     feet: Array
-    excess_before: Array
+    excess_before: list[float]
     margin_before: float
     gravity: Array
     com: Array
@@ -79,26 +79,34 @@ class _Tick:
     stance: NDArray[np.bool_]
 
 
-def _excess(feet: Array, faces: _Faces) -> Array:
-    """:meth:`CylinderWorkspaces.excess` of these feet against these workspaces' faces."""
-    d = feet - faces.centre
-    dz = d[:, 2]
-    wall = np.hypot(d[:, 0], d[:, 1]) - faces.radius
-    return np.maximum(np.maximum(wall, dz - faces.z_above), faces.minus_z_below - dz)
+def _excess(feet: Array, faces: _Faces) -> list[float]:
+    """:meth:`CylinderWorkspaces.excess` of these feet against these workspaces' faces, on
+    plain floats (the same operations, the horizontal distance by the C library's hypot as
+    numpy's)."""
+    out = []
+    for (x, y, z), (cx, cy, cz), r, above, minus_below in zip(
+        feet.tolist(), faces.centre, faces.radius, faces.z_above, faces.minus_z_below,
+        strict=True,
+    ):
+        dz = z - cz
+        out.append(max(abs(complex(x - cx, y - cy)) - r, dz - above, minus_below - dz))
+    return out
 
 
 @dataclass(frozen=True)
 class _Faces:
-    """The workspaces of some legs: centres (k, 3), radii, heights above and below [m]."""
+    """The workspaces of some legs, as plain floats: centres, radii, heights above and
+    minus the depths below [m]."""
 
-    centre: Array
-    radius: Array
-    z_above: Array
-    minus_z_below: Array
+    centre: list[list[float]]
+    radius: list[float]
+    z_above: list[float]
+    minus_z_below: list[float]
 
     @classmethod
     def of(cls, ws: CylinderWorkspaces, legs: NDArray[np.bool_]) -> _Faces:
-        return cls(ws.centre[legs], ws.radius[legs], ws.z_above[legs], -ws.z_below[legs])
+        return cls(ws.centre[legs].tolist(), ws.radius[legs].tolist(),
+                   ws.z_above[legs].tolist(), (-ws.z_below[legs]).tolist())
 
 
 def _yaw_of(rot: Array) -> float:
@@ -270,9 +278,9 @@ class BodyMotion:
         under a millimetre in the body frame, and it is computed afresh every tick.
         """
         moved = transform_points(transform, tick.feet)
-        excess = _excess(moved, tick.faces)
-        if ((excess > 0.0) & (excess > tick.excess_before + 1e-12)).any():
-            return False
+        for after, before in zip(_excess(moved, tick.faces), tick.excess_before, strict=True):
+            if after > 0.0 and after > before + 1e-12:
+                return False
         if tick.all_feet is None:
             bearing_feet = moved[tick.bearing]
         else:

@@ -7,6 +7,8 @@ from the commanded path in that frame.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -19,9 +21,9 @@ STRAIGHT_SPEED_RATIO = 1e3
 
 def planar_inverse(feet_transform: Array) -> Array:
     """Planar (SE(2)) body motion that a 4x4 feet transform implies: its inverse, yaw and x-y."""
-    yaw = np.arctan2(feet_transform[1, 0], feet_transform[0, 0])
-    c, s = np.cos(yaw), np.sin(yaw)
-    tx, ty = feet_transform[0, 3], feet_transform[1, 3]
+    yaw = float(np.arctan2(feet_transform[1, 0], feet_transform[0, 0]))
+    c, s = math.cos(yaw), math.sin(yaw)  # numpy's values (tests/test_fast_paths.py)
+    tx, ty = float(feet_transform[0, 3]), float(feet_transform[1, 3])
     return np.array([[c, s, -(c * tx + s * ty)], [-s, c, -(-s * tx + c * ty)], [0.0, 0.0, 1.0]])
 
 
@@ -61,7 +63,7 @@ class Odometry:
         """
         step = planar_inverse(feet_transform)
         if measured_yaw is not None:
-            c, s = np.cos(measured_yaw), np.sin(measured_yaw)
+            c, s = math.cos(measured_yaw), math.sin(measured_yaw)
             step[:2, :2] = ((c, -s), (s, c))
         self.pose = self.pose @ step
 
