@@ -102,21 +102,24 @@ class KinematicSimulator:
         if np.count_nonzero(planted) >= 3:
             world = self._feet[planted]
             body = targets[planted]
-            wc, bc = world.mean(axis=0), body.mean(axis=0)
+            # Means as numpy.mean computes them (the sum over axis 0 over the count).
+            count = len(world)
+            wc, bc = np.add.reduce(world, axis=0) / count, np.add.reduce(body, axis=0) / count
             r = _kabsch(world - wc, body - bc)
             self._body = homogeneous(r, wc - r @ bc)
         self._yaw_rate = _yaw_rate(before[:3, :3], self._body[:3, :3], self.dt)
         free = ~planted
-        moved = transform_points(self._body, targets[free])
-        ground = self.terrain.ground_height(moved[:, 0], moved[:, 1])
-        touching = moved[:, 2] <= ground + _CONTACT_TOL
-        moved[:, 2] = np.where(touching, ground, moved[:, 2])
-        self._feet[free] = moved
-        self._contact[free] = touching
+        if free.any():
+            moved = transform_points(self._body, targets[free])
+            ground = self.terrain.ground_height(moved[:, 0], moved[:, 1])
+            touching = moved[:, 2] <= ground + _CONTACT_TOL
+            moved[:, 2] = np.where(touching, ground, moved[:, 2])
+            self._feet[free] = moved
+            self._contact[free] = touching
         self._refresh()
         outside = self.robot.workspaces.excess(self._feet_in_body) > _WORKSPACE_TOL
         self._violation = bool(
-            np.any(~action.reachable) or np.any(outside & self._contact & action.stance)
+            (~action.reachable).any() or (outside & self._contact & action.stance).any()
         )
 
     def truth(self) -> GroundTruth:
