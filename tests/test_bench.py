@@ -91,3 +91,18 @@ def test_random_commands_are_seeded_and_sudden() -> None:
     gaps = np.diff([c["t"] for c in a])
     assert np.all(gaps >= 0.5 - 1e-3) and np.all(gaps <= 2.0 + 1e-3)
     assert a[0]["t"] == 0.0
+
+
+def test_memory_benchmark_child_reports_its_own_peak_not_its_parents() -> None:
+    import subprocess
+    import sys
+
+    import numpy as np
+
+    held = np.ones(200_000_000 // 8)  # this process: >= 200 MB resident
+    held[::512] = 2.0
+    code = "from freegait.bench_memory import _peak_resident_bytes as p; print(p())"
+    child = int(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                               check=True).stdout)
+    assert 1_000_000 < child < 150_000_000
+    assert held.sum() > 0

@@ -37,9 +37,9 @@ def measure(minutes: float, seed: int) -> None:
         if tick == last:  # the whole log is held, not yet built into arrays
             at_end.append(_resident_bytes())
 
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    before = _peak_resident_bytes()
     result = run_episode(scenario, progress=False, on_tick=on_tick)
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    peak = _peak_resident_bytes()
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "log.npz"
         result.log.save(path)
@@ -47,9 +47,21 @@ def measure(minutes: float, seed: int) -> None:
     in_memory = sum(getattr(result.log, name).nbytes for name in vars(result.log)
                     if hasattr(getattr(result.log, name), "nbytes"))
     print(json.dumps({"minutes": minutes, "ticks": result.log.n_ticks,
-                      "peak_rss_bytes": peak * 1024, "rss_before_bytes": before * 1024,
+                      "peak_rss_bytes": peak, "rss_before_bytes": before,
                       "rss_end_of_loop_bytes": at_end[0],
                       "log_file_bytes": size, "log_array_bytes": in_memory}))
+
+
+def _peak_resident_bytes() -> int:
+    """This process's peak resident memory [bytes]: ``VmHWM`` of ``/proc/self/status``.
+
+    Not ``getrusage``'s ``ru_maxrss``: Linux carries that across ``exec`` from the parent, so
+    a child of a large process would report the parent's size.
+    """
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1]) * 1024
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # not Linux
 
 
 def _resident_bytes() -> int:
