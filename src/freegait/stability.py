@@ -10,6 +10,7 @@ per call in a loop that runs every tick.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Sequence
 
@@ -121,7 +122,8 @@ def gravity_basis(gravity: ArrayLike) -> Array:
     basis = np.array([[a, gy * c - gz * b], [b, gz * a - gx * c], [c, gx * b - gy * a]])
     basis.flags.writeable = False
     if len(_BASIS_CACHE) >= _BASIS_CACHE_SIZE:
-        del _BASIS_CACHE[next(iter(_BASIS_CACHE))]
+        with contextlib.suppress(KeyError, RuntimeError, StopIteration):  # shared by threads
+            del _BASIS_CACHE[next(iter(_BASIS_CACHE))]
     _BASIS_CACHE[key] = basis
     return basis
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -281,7 +282,8 @@ class RobotModel:
         if hit is None:
             hit = self.leg_arrays.ik(feet)
             if len(cache) >= IK_CACHE_SIZE:
-                del cache[next(iter(cache))]
+                with contextlib.suppress(KeyError, RuntimeError, StopIteration):  # threads
+                    del cache[next(iter(cache))]
             cache[key] = hit
         return hit[0].copy(), hit[1].copy()
 
