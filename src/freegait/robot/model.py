@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import contextlib
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from freegait import validation
 from freegait.errors import RobotModelError
 from freegait.robot.chain import ChainArrays, ChainLeg
 from freegait.robot.leg import LegArrays, LegGeometry
@@ -46,16 +46,13 @@ class LegSpec:
 
     def __post_init__(self) -> None:
         name = f"legs.{self.geometry.name}"
-        if len(self.reference_in_body) != 3 or not all(
-            isinstance(v, (int, float)) and math.isfinite(v) for v in self.reference_in_body
-        ):
+        if len(self.reference_in_body) != 3:
             raise RobotModelError(f"{name}.reference", "must be [x, y, z] finite numbers in m")
+        for k, v in enumerate(self.reference_in_body):
+            validation.real(v, f"{name}.reference[{k}]", error=RobotModelError)
         for attr in ("workspace_radius", "workspace_below", "workspace_above"):
-            value = getattr(self, attr)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise RobotModelError(
-                    f"{name}.{attr}", f"must be a finite number > 0 m, got {value!r}"
-                )
+            validation.real(getattr(self, attr), f"{name}.{attr}", lo=0.0, lo_open=True, unit="m",
+                            error=RobotModelError)
 
 
 @dataclass(frozen=True)
@@ -101,11 +98,8 @@ class RobotModel:
         if len(set(names)) != len(names):
             raise RobotModelError("legs", f"leg names must be unique, got {names}")
         for attr in ("body_length", "body_width", "body_height", "body_mass"):
-            value = getattr(self, attr)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise RobotModelError(
-                    f"body.{attr.removeprefix('body_')}", f"must be > 0, got {value!r}"
-                )
+            validation.real(getattr(self, attr), f"body.{attr.removeprefix('body_')}", lo=0.0,
+                            lo_open=True, error=RobotModelError)
         ws = CylinderWorkspaces(
             centre=np.array([leg.reference_in_body for leg in self.legs], dtype=float),
             radius=np.array([leg.workspace_radius for leg in self.legs], dtype=float),
@@ -137,30 +131,15 @@ class RobotModel:
             self._check_reachable_batch(arrays)
             return
         refs = ws.centre
-        for i, leg in enumerate(self.legs):
-            name = f"legs.{leg.geometry.name}"
-            if refs[i, 2] >= leg.geometry.mount_in_body[2]:
-                raise RobotModelError(
-                    f"{name}.reference", "the reference foot must lie below the leg's mount"
-                )
-            _, ok = arrays.ik(refs)
-            if not ok[i]:
-                raise RobotModelError(
-                    f"{name}.reference",
-                    "the leg cannot reach its reference position (it cannot reach the ground)",
-                )
-            samples = ws.boundary_samples(i)
-            for point in samples:
+        _, ref_ok = arrays.ik(refs)
+        for i in range(self.n_legs):
+            self._check_reference(i, bool(ref_ok[i]))
+            for point in ws.boundary_samples(i):
                 trial = refs.copy()
                 trial[i] = point
                 _, ok = arrays.ik(trial)
                 if not ok[i]:
-                    raise RobotModelError(
-                        f"{name}.workspace",
-                        "workspace not reachable by the leg at "
-                        f"({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}) m in the body frame; "
-                        "shrink workspace_radius/below/above or move the reference",
-                    )
+                    raise self._unreachable(i, point)
         self._check_neighbours()
 
     def _check_reachable_batch(self, arrays: ChainArrays) -> None:
@@ -172,26 +151,30 @@ class RobotModel:
             trial[:, i] = pts
         _, ref_ok = arrays.ik(refs)
         _, ok = arrays.ik(trial)
-        for i, leg in enumerate(self.legs):
-            name = f"legs.{leg.geometry.name}"
-            if refs[i, 2] >= leg.geometry.mount_in_body[2]:
-                raise RobotModelError(
-                    f"{name}.reference", "the reference foot must lie below the leg's mount"
-                )
-            if not ref_ok[i]:
-                raise RobotModelError(
-                    f"{name}.reference",
-                    "the leg cannot reach its reference position (it cannot reach the ground)",
-                )
+        for i in range(self.n_legs):
+            self._check_reference(i, bool(ref_ok[i]))
             if not ok[:, i].all():
-                point = samples[i][int(np.argmin(ok[:, i]))]
-                raise RobotModelError(
-                    f"{name}.workspace",
-                    "workspace not reachable by the leg at "
-                    f"({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}) m in the body frame; "
-                    "shrink workspace_radius/below/above or move the reference",
-                )
+                raise self._unreachable(i, samples[i][int(np.argmin(ok[:, i]))])
         self._check_neighbours()
+
+    def _check_reference(self, i: int, reachable: bool) -> None:
+        """Leg ``i``'s reference foot lies below its mount and within reach."""
+        geometry = self.legs[i].geometry
+        field = f"legs.{geometry.name}.reference"
+        if self.workspaces.centre[i, 2] >= geometry.mount_in_body[2]:
+            raise RobotModelError(field, "the reference foot must lie below the leg's mount")
+        if not reachable:
+            raise RobotModelError(
+                field, "the leg cannot reach its reference position (it cannot reach the ground)"
+            )
+
+    def _unreachable(self, i: int, point: Array) -> RobotModelError:
+        return RobotModelError(
+            f"legs.{self.legs[i].geometry.name}.workspace",
+            "workspace not reachable by the leg at "
+            f"({point[0]:.3f}, {point[1]:.3f}, {point[2]:.3f}) m in the body frame; "
+            "shrink workspace_radius/below/above or move the reference",
+        )
 
     def _check_neighbours(self) -> None:
         ws, refs = self.workspaces, self.workspaces.centre

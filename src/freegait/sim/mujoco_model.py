@@ -21,7 +21,6 @@ Contacts and integration
 
 from __future__ import annotations
 
-import math
 import os
 from collections.abc import Sequence
 
@@ -31,10 +30,11 @@ if not os.environ.get("DISPLAY"):
 
 import mujoco
 
-from freegait.errors import ConfigError
+from freegait import validation
 from freegait.robot.model import RobotModel
 from freegait.sim.mujoco_import import add_imported_robot
 from freegait.sim.mujoco_params import PhysicsParams
+from freegait.sim.mujoco_parts import builtin_texture
 from freegait.sim.mujoco_robot import TORSO, add_robot, add_sensors
 from freegait.sim.mujoco_terrain import (
     CHECKER,
@@ -51,13 +51,8 @@ from freegait.sim.mujoco_terrain import (
 
 
 def _add_sky_and_light(spec: mujoco.MjSpec) -> None:
-    sky = spec.add_texture()
-    sky.name = "sky"
-    sky.type = mujoco.mjtTexture.mjTEXTURE_SKYBOX
-    sky.builtin = mujoco.mjtBuiltin.mjBUILTIN_GRADIENT
-    sky.width = sky.height = 256
-    sky.rgb1 = [0.55, 0.70, 0.90]
-    sky.rgb2 = [0.95, 0.95, 1.0]
+    builtin_texture(spec, "sky", mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+                    mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, (0.55, 0.70, 0.90), (0.95, 0.95, 1.0))
 
     light = spec.worldbody.add_light()
     light.name = "sun"
@@ -78,8 +73,7 @@ def build_spec(
 ) -> mujoco.MjSpec:
     """The :class:`mujoco.MjSpec` of ``robot`` on ``terrain`` (see :func:`build_model`)."""
     p = params if params is not None else PhysicsParams()
-    if not isinstance(physics_dt, (int, float)) or not math.isfinite(physics_dt) or physics_dt <= 0:
-        raise ConfigError("sim.physics_dt", f"must be a finite number > 0 s, got {physics_dt!r}")
+    validation.real(physics_dt, "sim.physics_dt", lo=0.0, lo_open=True, unit="s")
     reg = check_region(region, hfield_resolution)
 
     spec = mujoco.MjSpec()

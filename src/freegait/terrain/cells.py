@@ -80,8 +80,7 @@ class ForbiddenCellsTerrain(_LatticeTerrain):
         super().__post_init__()
         c = check_real("cell", self.cell, lo=0.0, lo_open=True)
         d = check_real("density", self.density, lo=0.0, hi=1.0, hi_open=True)
-        self._set("cell", c)
-        self._set("density", d)
+        self._set_all(cell=c, density=d)
         n = table_side("cell", self.period, c)
         tile = n * c
         rng = np.random.default_rng(self.seed)
@@ -156,8 +155,7 @@ class SteppingStonesTerrain(_LatticeTerrain):
         g = check_real("gap", self.gap, lo=0.0)
         jit = check_real("jitter", self.jitter, lo=0.0, hi=g / 2.0)
         miss = check_real("missing", self.missing, lo=0.0, hi=1.0, hi_open=True)
-        for name, v in (("stone", s), ("gap", g), ("jitter", jit), ("missing", miss)):
-            self._set(name, v)
+        self._set_all(stone=s, gap=g, jitter=jit, missing=miss)
         p = s + g
         n = table_side("stone", self.period, p)
         rng = np.random.default_rng(self.seed)
