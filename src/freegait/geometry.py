@@ -8,6 +8,8 @@ same formula, with no singularity at either limit.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -16,19 +18,19 @@ Array = NDArray[np.float64]
 
 def rot_x(angle: float) -> Array:
     """Rotation matrix about x by ``angle`` [rad]."""
-    c, s = np.cos(angle), np.sin(angle)
+    c, s = math.cos(angle), math.sin(angle)
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
 
 
 def rot_y(angle: float) -> Array:
     """Rotation matrix about y by ``angle`` [rad]."""
-    c, s = np.cos(angle), np.sin(angle)
+    c, s = math.cos(angle), math.sin(angle)
     return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
 
 def rot_z(angle: float) -> Array:
     """Rotation matrix about z by ``angle`` [rad]."""
-    c, s = np.cos(angle), np.sin(angle)
+    c, s = math.cos(angle), math.sin(angle)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
@@ -40,9 +42,10 @@ def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> Array:
 def matrix_to_rpy(rotation: ArrayLike) -> tuple[float, float, float]:
     """Inverse of :func:`rpy_to_matrix`: ``(roll, pitch, yaw)`` [rad]."""
     m = np.asarray(rotation, dtype=float)
-    pitch = float(np.arcsin(np.clip(-m[2, 0], -1.0, 1.0)))
-    roll = float(np.arctan2(m[2, 1], m[2, 2]))
-    yaw = float(np.arctan2(m[1, 0], m[0, 0]))
+    sin_pitch = -float(m[2, 0])
+    pitch = float(np.arcsin(min(max(sin_pitch, -1.0), 1.0)))
+    # Both arctangents in one call (elementwise: the same values as two).
+    roll, yaw = np.arctan2((m[2, 1], m[1, 0]), (m[2, 2], m[0, 0])).tolist()
     return roll, pitch, yaw
 
 
@@ -71,6 +74,8 @@ def invert_transform(transform: ArrayLike) -> Array:
 
 def twist_components(twist: ArrayLike) -> tuple[float, float, float]:
     """``(vx, vy, omega)`` of a planar twist as floats."""
+    if isinstance(twist, tuple) and len(twist) == 3 and all(type(c) is float for c in twist):
+        return twist
     vx, vy, omega = np.asarray(twist, dtype=float).reshape(3)
     return float(vx), float(vy), float(omega)
 
@@ -94,6 +99,19 @@ def _cosc(theta: ArrayLike) -> NDArray[np.float64]:
     return 0.5 * t * _sinc(0.5 * t) ** 2
 
 
+def _sinc_float(theta: float) -> float:
+    """:func:`_sinc` of one float, by the same operations as ``numpy.sinc``."""
+    x = theta / math.pi
+    y = math.pi * (x if x != 0.0 else 1.0e-20)
+    return math.sin(y) / y
+
+
+def _cosc_float(theta: float) -> float:
+    """:func:`_cosc` of one float, by the same operations."""
+    half = _sinc_float(0.5 * theta)
+    return 0.5 * theta * half**2  # a float power, as numpy does for its scalar
+
+
 def planar_exp(twist: ArrayLike, s: float) -> tuple[float, Array]:
     """Planar rigid motion ``exp(s * twist)``.
 
@@ -108,7 +126,7 @@ def planar_exp(twist: ArrayLike, s: float) -> tuple[float, Array]:
     """
     vx, vy, omega = twist_components(twist)
     theta = omega * s
-    a, b = float(_sinc(theta)), float(_cosc(theta))
+    a, b = _sinc_float(theta), _cosc_float(theta)
     # Integral of R(omega*t) v dt for t in [0, s].
     tx = s * (a * vx - b * vy)
     ty = s * (b * vx + a * vy)
@@ -134,6 +152,8 @@ def progress_behind(points_xy: ArrayLike, refs_xy: ArrayLike, twist: ArrayLike) 
     vx, vy, omega = twist_components(twist)
     p = np.asarray(points_xy, dtype=float)
     r = np.asarray(refs_xy, dtype=float)
+    if p.ndim == 2 and r.shape == p.shape and len(p) <= _FEW_POINTS:
+        return _progress_behind_few(p.tolist(), r.tolist(), vx, vy, omega)
     # A = omega*(p - o) and B = omega*(r - o) with o = (e_z x v)/omega stay finite as omega -> 0.
     ax, ay = omega * p[..., 0] + vy, omega * p[..., 1] - vx
     bx, by = omega * r[..., 0] + vy, omega * r[..., 1] - vx
@@ -146,4 +166,26 @@ def progress_behind(points_xy: ArrayLike, refs_xy: ArrayLike, twist: ArrayLike) 
         straight: Array = c / dot
         return straight
     behind: Array = np.arctan2(omega * c, dot) / omega
+    return behind
+
+
+#: Up to this many points, :func:`progress_behind` runs on plain floats.
+_FEW_POINTS = 16
+
+
+def _progress_behind_few(
+    p: list[list[float]], r: list[list[float]], vx: float, vy: float, omega: float
+) -> Array:
+    """:func:`progress_behind` of a few points, the same operations on plain floats (only
+    the arctangent, whose rounding is numpy's own, is left to numpy)."""
+    dots, crosses = [], []
+    for (px, py), (rx, ry) in zip(p, r, strict=True):
+        ax, ay = omega * px + vy, omega * py - vx
+        bx, by = omega * rx + vy, omega * ry - vx
+        dots.append(ax * bx + ay * by)
+        crosses.append(omega * (px * ry - py * rx) + (vx * (rx - px) + vy * (ry - py)))
+    if abs(omega) < 1e-12:
+        straight: Array = np.divide(crosses, dots)
+        return straight
+    behind: Array = np.arctan2([omega * c for c in crosses], dots) / omega
     return behind

@@ -169,52 +169,97 @@ class EpisodeLog:
         return self.events[keep]
 
 
-class LogRecorder:
-    """Accumulates ticks and builds an :class:`EpisodeLog`."""
+#: dtypes of the arrays every log has (float64 when not named).
+_DTYPES: dict[str, Any] = {
+    "contact": bool,
+    "stance": bool,
+    "fallen": bool,
+    "violation": bool,
+    "escaping": bool,
+    "command_index": np.int64,
+    "steps": np.int64,
+    "retries": np.int64,
+    "escapes": np.int64,
+}
 
-    def __init__(self) -> None:
-        self._rows: dict[str, list[Any]] = {name: [] for name in _ARRAYS}
-        self._optional: dict[str, list[Any]] = {}
+
+class LogRecorder:
+    """Accumulates ticks and builds an :class:`EpisodeLog`.
+
+    Each tick is written as one row of a preallocated structured array (its capacity
+    doubles when full), so that a long episode holds its log as arrays, not as rows of
+    Python objects; :meth:`build` takes the fields out as the log's arrays.
+
+    Args:
+        capacity: ticks to preallocate for (the buffer grows past it as needed).
+    """
+
+    def __init__(self, capacity: int = 1024) -> None:
+        self._capacity = max(int(capacity), 1)
+        self._names: tuple[str, ...] = ()
+        self._shaped: list[tuple[int, tuple[int, ...]]] = []
+        self._optional: set[str] = set()
+        self._rows: NDArray[Any] | None = None
         self._events: list[tuple[float, int, str]] = []
         self._ticks = 0
 
     def record(self, events: Any = (), **row: Any) -> None:
         """One tick: every field of :class:`EpisodeLog`'s arrays, optionally the optional
         arrays (the same ones on every tick) and this tick's ``events``."""
-        unknown = set(row) - set(_ARRAYS) - set(OPTIONAL_ARRAYS)
+        unknown = row.keys() - _KNOWN
         if unknown:
             raise ValueError(f"record: unknown field {sorted(unknown)[0]!r}")
         given = {name for name in OPTIONAL_ARRAYS if name in row}
-        if self._ticks and given != set(self._optional):
-            raise ValueError(f"record: optional fields {sorted(given ^ set(self._optional))} "
+        if self._ticks and given != self._optional:
+            raise ValueError(f"record: optional fields {sorted(given ^ self._optional)} "
                              "must be given on every tick or on none")
-        for name in _ARRAYS:
-            self._rows[name].append(row[name])
-        for name in given:
-            value = phase_codes(row[name]) if name == "phase" else row[name]
-            self._optional.setdefault(name, []).append(value)
+        missing = [name for name in _ARRAYS if name not in row]
+        if missing:
+            raise ValueError(f"record: missing field {missing[0]!r}")
+        checked = []
         for t, leg, kind in events:
             if kind not in EVENT_KINDS:
                 raise ValueError(f"events: unknown kind {kind!r}; allowed: {list(EVENT_KINDS)}")
-            self._events.append((float(t), int(leg), str(kind)))
+            checked.append((float(t), int(leg), str(kind)))
+        if "phase" in given:
+            row["phase"] = phase_codes(row["phase"])
+        if self._rows is None:
+            self._start(row, given)
+        values = tuple([row[name] for name in self._names])
+        for i, shape in self._shaped:
+            value = values[i]
+            if (value.shape if type(value) is np.ndarray else np.shape(value)) != shape:
+                raise ValueError(f"record: field {self._names[i]!r} has shape "
+                                 f"{np.shape(value)}, but {shape} on the first tick")
+        rows = self._rows
+        assert rows is not None
+        if self._ticks == len(rows):
+            grown = np.empty(2 * len(rows), dtype=rows.dtype)
+            grown[: self._ticks] = rows
+            self._rows = rows = grown
+        rows[self._ticks] = values
+        self._events.extend(checked)
         self._ticks += 1
 
+    def _start(self, row: dict[str, Any], given: set[str]) -> None:
+        """The first tick fixes each field's shape: the row's structured dtype."""
+        names = (*_ARRAYS, *(name for name in OPTIONAL_ARRAYS if name in given))
+        dtypes = {**{name: _DTYPES.get(name, np.float64) for name in _ARRAYS},
+                  **OPTIONAL_ARRAYS}
+        shapes = tuple(np.shape(row[name]) for name in names)
+        self._rows = np.empty(self._capacity, dtype=np.dtype(
+            [(name, dtypes[name], shape) for name, shape in zip(names, shapes, strict=True)]
+        ))
+        self._names, self._optional = names, given
+        self._shaped = [(i, shape) for i, shape in enumerate(shapes) if shape]
+
     def build(self, meta: dict[str, Any]) -> EpisodeLog:
-        dtypes = {
-            "contact": bool,
-            "stance": bool,
-            "fallen": bool,
-            "violation": bool,
-            "escaping": bool,
-            "command_index": np.int64,
-            "steps": np.int64,
-            "retries": np.int64,
-            "escapes": np.int64,
-        }
-        arrays = {
-            name: np.asarray(values, dtype=dtypes.get(name, float))
-            for name, values in self._rows.items()
-        }
-        for name, values in self._optional.items():
-            arrays[name] = np.asarray(values, dtype=OPTIONAL_ARRAYS[name])
+        if self._rows is None:
+            arrays = {name: np.asarray([], dtype=_DTYPES.get(name, float)) for name in _ARRAYS}
+        else:
+            rows = self._rows[: self._ticks]
+            arrays = {name: np.ascontiguousarray(rows[name]) for name in self._names}
         return EpisodeLog(**arrays, meta=meta, events=event_array(self._events))
+
+
+_KNOWN = frozenset(_ARRAYS) | frozenset(OPTIONAL_ARRAYS)

@@ -7,6 +7,8 @@ from the commanded path in that frame.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -19,9 +21,9 @@ STRAIGHT_SPEED_RATIO = 1e3
 
 def planar_inverse(feet_transform: Array) -> Array:
     """Planar (SE(2)) body motion that a 4x4 feet transform implies: its inverse, yaw and x-y."""
-    yaw = np.arctan2(feet_transform[1, 0], feet_transform[0, 0])
-    c, s = np.cos(yaw), np.sin(yaw)
-    tx, ty = feet_transform[0, 3], feet_transform[1, 3]
+    yaw = float(np.arctan2(feet_transform[1, 0], feet_transform[0, 0]))
+    c, s = math.cos(yaw), math.sin(yaw)  # numpy's values (tests/test_fast_paths.py)
+    tx, ty = float(feet_transform[0, 3]), float(feet_transform[1, 3])
     return np.array([[c, s, -(c * tx + s * ty)], [-s, c, -(-s * tx + c * ty)], [0.0, 0.0, 1.0]])
 
 
@@ -31,10 +33,23 @@ class Odometry:
     def __init__(self) -> None:
         self.pose = np.eye(3)
         self.path_start = np.eye(3)
+        self._inverses: dict[bytes, Array] = {}
 
     def reset(self) -> None:
         self.pose = np.eye(3)
         self.path_start = np.eye(3)
+
+    def _inverse(self, since: Array) -> Array:
+        """``inv(since)``, remembered: a path's or a window's start pose is inverted once,
+        then reused every tick until it changes."""
+        key = since.tobytes()
+        inverse = self._inverses.get(key)
+        if inverse is None:
+            if len(self._inverses) >= 4:
+                del self._inverses[next(iter(self._inverses))]
+            inverse = np.asarray(np.linalg.inv(since), dtype=np.float64)
+            self._inverses[key] = inverse
+        return inverse
 
     def start_path(self) -> None:
         """A new command: its path starts at the current pose."""
@@ -48,7 +63,7 @@ class Odometry:
         """
         step = planar_inverse(feet_transform)
         if measured_yaw is not None:
-            c, s = np.cos(measured_yaw), np.sin(measured_yaw)
+            c, s = math.cos(measured_yaw), math.sin(measured_yaw)
             step[:2, :2] = ((c, -s), (s, c))
         self.pose = self.pose @ step
 
@@ -69,9 +84,9 @@ class Odometry:
 
     def progress(self, since: Array, length: float) -> float:
         """Planar displacement [m] plus ``length`` x |yaw change| since the pose ``since``."""
-        rel = np.linalg.inv(since) @ self.pose
-        return float(np.hypot(rel[0, 2], rel[1, 2])) + length * abs(
-            float(np.arctan2(rel[1, 0], rel[0, 0]))
+        rel = (self._inverse(since) @ self.pose).tolist()
+        return abs(complex(rel[0][2], rel[1][2])) + length * abs(
+            float(np.arctan2(rel[1][0], rel[0][0]))
         )
 
     def path_deviation(self, twist: Array) -> tuple[Array, float]:
@@ -81,16 +96,17 @@ class Odometry:
         body-frame offset [m] (2,) and the heading error [rad] (body yaw minus the path's
         heading there; 0 for a turn on the spot, which asks for no heading).
         """
-        rel = np.linalg.inv(self.path_start) @ self.pose
+        rel = self._inverse(self.path_start) @ self.pose
         p = rel[:2, 2]
-        vx, vy, omega = twist
+        vx, vy, omega = (float(v) for v in twist)
         yaw = float(np.arctan2(rel[1, 0], rel[0, 0]))
         heading_error = 0.0
-        if abs(omega) * STRAIGHT_SPEED_RATIO < np.hypot(vx, vy):
-            direction = np.array([vx, vy]) / np.hypot(vx, vy)
+        speed = abs(complex(vx, vy))  # hypot
+        if abs(omega) * STRAIGHT_SPEED_RATIO < speed:
+            direction = np.array([vx, vy]) / speed
             closest = (p @ direction) * direction
             heading_error = yaw
-        elif np.hypot(vx, vy) < 1e-9:
+        elif speed < 1e-9:
             closest = np.zeros(2)
         else:
             centre = np.array([-vy, vx]) / omega

@@ -99,24 +99,27 @@ class KinematicSimulator:
         targets = np.asarray(action.feet_in_body, dtype=float)
         planted = self._contact & action.stance
         before = self._body
-        if planted.sum() >= 3:
+        if np.count_nonzero(planted) >= 3:
             world = self._feet[planted]
             body = targets[planted]
-            wc, bc = world.mean(axis=0), body.mean(axis=0)
+            # Means as numpy.mean computes them (the sum over axis 0 over the count).
+            count = len(world)
+            wc, bc = np.add.reduce(world, axis=0) / count, np.add.reduce(body, axis=0) / count
             r = _kabsch(world - wc, body - bc)
             self._body = homogeneous(r, wc - r @ bc)
         self._yaw_rate = _yaw_rate(before[:3, :3], self._body[:3, :3], self.dt)
         free = ~planted
-        moved = transform_points(self._body, targets[free])
-        ground = self.terrain.ground_height(moved[:, 0], moved[:, 1])
-        touching = moved[:, 2] <= ground + _CONTACT_TOL
-        moved[:, 2] = np.where(touching, ground, moved[:, 2])
-        self._feet[free] = moved
-        self._contact[free] = touching
+        if free.any():
+            moved = transform_points(self._body, targets[free])
+            ground = self.terrain.ground_height(moved[:, 0], moved[:, 1])
+            touching = moved[:, 2] <= ground + _CONTACT_TOL
+            moved[:, 2] = np.where(touching, ground, moved[:, 2])
+            self._feet[free] = moved
+            self._contact[free] = touching
         self._refresh()
         outside = self.robot.workspaces.excess(self._feet_in_body) > _WORKSPACE_TOL
         self._violation = bool(
-            np.any(~action.reachable) or np.any(outside & self._contact & action.stance)
+            (~action.reachable).any() or (outside & self._contact & action.stance).any()
         )
 
     def truth(self) -> GroundTruth:
@@ -139,9 +142,12 @@ class KinematicSimulator:
 def _kabsch(world: Array, body: Array) -> Array:
     """Rotation R minimising sum |world_i - R body_i|^2 for centred point sets (Kabsch)."""
     u, _, vt = np.linalg.svd(body.T @ world)
-    # det(vt.T u.T) is +-1 (orthogonal factors): its sign on plain floats.
-    d = 1.0 if _det3((vt.T @ u.T).tolist()) > 0.0 else -1.0
-    return vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+    # det(vt.T u.T) is +-1 (orthogonal factors): its sign on plain floats. A proper rotation
+    # is that product itself (the identity between the factors changes no value).
+    rotation = vt.T @ u.T
+    if _det3(rotation.tolist()) > 0.0:
+        return rotation
+    return vt.T @ np.diag([1.0, 1.0, -1.0]) @ u.T
 
 
 def _det3(m: list[list[float]]) -> float:
