@@ -1,0 +1,72 @@
+"""The demo re-seeded: MuJoCo against the kinematic simulator, segment by segment.
+
+Runs the built-in demo (``freegait demo``'s scenario) with each seed on both simulators and
+prints one Markdown row per seed: falls, the longest stall, and for every moving command
+segment the progress MuJoCo achieved over the progress the kinematic simulator achieved on
+the same scenario (progress: planar displacement plus the characteristic length times the
+yaw change, as in ``metrics.json``'s ``segments``). A seed passes with no fall, no stall and
+every ratio at least ``--ratio``::
+
+    MUJOCO_GL=egl .venv/bin/python benchmarks/demo_seeds.py [--seeds 1-20] [--workers 2]
+
+The seed replaces the scenario's top-level seed: the forbidden cells' layout and the random
+initial stance (the rough base keeps its own seed).
+"""
+
+from __future__ import annotations
+
+import argparse
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+from freegait.run import run_episode
+from freegait.scenario import demo_scenario_text, load_scenario
+
+
+def _episode(job: tuple[str, int]) -> dict[str, Any]:
+    sim, seed = job
+    text = demo_scenario_text().replace('sim = "kinematic"', f'sim = "{sim}"')
+    text = text.replace("seed = 7", f"seed = {seed}", 1)
+    return run_episode(load_scenario(text), progress=False).metrics
+
+
+def _seeds(text: str) -> list[int]:
+    first, _, last = text.partition("-")
+    return list(range(int(first), int(last or first) + 1))
+
+
+def _row(seed: int, mujoco: dict[str, Any], kinematic: dict[str, Any], least: float) -> str:
+    ratios = [
+        m["achieved_progress_m"] / max(k["achieved_progress_m"], 1e-9)
+        for m, k in zip(mujoco["segments"], kinematic["segments"], strict=True)
+        if k["asked_progress_m"] > 0
+    ]
+    ok = mujoco["falls"] == 0 and not mujoco["stalled"] and min(ratios) >= least
+    cells = " | ".join(f"{r:.2f}" for r in ratios)
+    return (f"| {seed} | {'yes' if ok else 'no'} | {mujoco['falls']} | "
+            f"{mujoco['longest_stall_s']:.1f} | {cells} |")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", default="1-20", help="a seed or a range, e.g. 1-20")
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--ratio", type=float, default=0.6)
+    args = parser.parse_args()
+    seeds = _seeds(args.seeds)
+    jobs = [(sim, seed) for seed in seeds for sim in ("kinematic", "mujoco")]
+    with ProcessPoolExecutor(args.workers) as pool:
+        metrics = dict(zip(jobs, pool.map(_episode, jobs), strict=True))
+    print("| seed | passes | falls | longest stall [s] |"
+          " progress MuJoCo / kinematic per moving segment |")
+    print("|---|---|---|---|---|")
+    rows = [_row(s, metrics[("mujoco", s)], metrics[("kinematic", s)], args.ratio) for s in seeds]
+    print("\n".join(rows))
+    passed = sum("| yes |" in row for row in rows)
+    fell = sum(metrics[("mujoco", s)]["falls"] > 0 for s in seeds)
+    stalled = sum(bool(metrics[("mujoco", s)]["stalled"]) for s in seeds)
+    print(f"\n{passed} of {len(seeds)} seeds pass; {fell} with a fall, {stalled} with a stall")
+
+
+if __name__ == "__main__":
+    main()
