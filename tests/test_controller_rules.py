@@ -325,3 +325,32 @@ def test_a_foot_in_a_hole_stays_put_on_the_ground_while_the_body_moves() -> None
     kept = swing.foot.copy()
     swing.move_with_body(step)
     np.testing.assert_array_equal(swing.foot, kept)
+
+
+def test_the_unloading_sway_heads_for_the_feet_trusted_to_bear() -> None:
+    from freegait.controller.body import BodyMotion
+    from freegait.controller.plan import CommandPlan
+
+    refs = ROBOT.references_in_body
+    body = BodyMotion(CFG, refs, ROBOT.workspaces, ROBOT.characteristic_length)
+    stop = DrivingCommand.stop()
+    plan = CommandPlan.build(stop, refs, ROBOT.workspaces, ROBOT.characteristic_length,
+                             CFG.speed, CFG.stroke_fraction)
+    legs = Legs(refs.copy())
+    com = np.zeros(3)
+    lifting, unfelt = 0, 1
+    dt = 0.01
+    every = body._unload_shift(lifting, legs, plan, com, dt)
+    legs.bearing[unfelt] = False  # its sensor is off: the lift is judged without it
+    judged = body._unload_shift(lifting, legs, plan, com, dt)
+
+    def feet_shift_to(support: np.ndarray) -> np.ndarray:
+        offset = refs[support].mean(axis=0)[:2] - com[:2]
+        step = min(float(np.hypot(*offset)), CFG.speed * dt)
+        return -offset * step / float(np.hypot(*offset))
+
+    all_but_lifting = np.arange(ROBOT.n_legs) != lifting
+    np.testing.assert_allclose(every[:2], feet_shift_to(all_but_lifting), atol=1e-12)
+    trusted = all_but_lifting & (np.arange(ROBOT.n_legs) != unfelt)
+    np.testing.assert_allclose(judged[:2], feet_shift_to(trusted), atol=1e-12)
+    assert not np.allclose(every, judged)

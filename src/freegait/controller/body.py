@@ -322,8 +322,11 @@ class BodyMotion:
         Used only when a leg may step but its lift would leave the robot unstable (on four
         legs, always): the feet move opposite to the desired body shift.
         """
-        support = legs.stance.copy()
+        # Toward the feet the lift's stability is judged on (those trusted to bear).
+        support = legs.stance & legs.bearing
         support[leg] = False
+        if not support.any():
+            return np.zeros(3)
         centroid = legs.feet[support].mean(axis=0)
         offset = centroid[:2] - com[:2]
         # Never sway backwards along the motion: that would undo the progress just made
