@@ -111,7 +111,9 @@ class EpisodeLog:
         meta: JSON-serialisable metadata: ``leg_names``, ``commands`` (list of dicts with
             ``t, radius, crab, max_speed, max_yaw_rate``), ``characteristic_length`` [m],
             ``control_dt`` [s], ``speed`` [m/s], ``stroke`` [m], ``swing_time`` [s],
-            ``robot``, ``terrain`` (description dict), ``sim``, ``wall_time_s``.
+            ``robot``, ``terrain`` (description dict), ``sim``, ``wall_time_s``, ``stance``
+            (the robot's standing height [m], reference feet [m] and workspaces [m], as
+            ``freegait robot inspect`` prints them).
     """
 
     time: Array

@@ -20,6 +20,7 @@ from freegait.geometry import matrix_to_rpy
 from freegait.log import EpisodeLog, LogRecorder
 from freegait.metrics import compute_metrics
 from freegait.paths import can_move
+from freegait.robot.inspect import stance_record
 from freegait.scenario import Scenario
 from freegait.terminal_progress import progress_bar
 
@@ -267,4 +268,6 @@ def _meta(
         "wall_time_s": wall_time,
         "initial_body_xyz": [float(v) for v in truth0.body_to_world[:3, 3]],
         "initial_body_rpy": [float(v) for v in matrix_to_rpy(truth0.body_to_world[:3, :3])],
+        # The stance the controller walked with (chosen or overridden), for the record.
+        "stance": stance_record(robot),
     }
