@@ -97,6 +97,13 @@ class ControllerEvent:
     kind: str
 
 
+def _without(mask: NDArray[np.bool_], leg: int) -> NDArray[np.bool_]:
+    """A copy of ``mask`` with ``leg`` cleared."""
+    out = mask.copy()
+    out[leg] = False
+    return out
+
+
 def gravity_in_body(roll: float, pitch: float) -> Array:
     """Gravity direction in the body frame from the IMU's roll and pitch [rad]."""
     gravity: Array = (rot_y(pitch) @ rot_x(roll)).T @ _DOWN
@@ -208,14 +215,11 @@ class FreeGaitController:
         contact = self._contacts.update(t, obs.contact)
         touched = self._touchdowns(obs)
         com = self._com()
-
-        def stable_without(leg: int) -> bool:
-            # A re-step, like any lift, leaves feet known to bear around the centre of mass.
-            support = legs.stance & legs.sensed
-            support[leg] = False
-            return static_margin(com, legs.feet[support], gravity) >= self.config.min_margin
-
-        self._lost.update(t, dt, legs, contact, self._restep, self._abort, stable_without)
+        self._lost.update(
+            t, dt, legs, contact, self._restep, self._abort,
+            lambda leg: self._sensed_margin(_without(legs.stance, leg), com, gravity)
+            >= self.config.min_margin,
+        )
         attitude = np.array([sensors.roll, sensors.pitch])
         tilt = self._body.commanded_tilt
         for leg in self._catch.update(t, dt, attitude, tilt, legs, com, gravity):
@@ -297,15 +301,19 @@ class FreeGaitController:
                 margin_of=lambda s: static_margin(com, legs.feet[s & legs.bearing], gravity),
             )
         else:
-
-            def margin_of(support: NDArray[np.bool_]) -> float:
-                # Judged on feet that sense contact: a support whose sensor is off may not
-                # bear, and a lift must leave three feet known to bear.
-                return static_margin(com, legs.feet[support & legs.sensed], gravity)
-
-            lifted = rule.decide(t, legs, lags, worth, plan.stroke, margin_of)
+            lifted = rule.decide(
+                t, legs, lags, worth, plan.stroke,
+                lambda support: self._sensed_margin(support, com, gravity),
+            )
         for leg in lifted:
             self._lift(leg)
+
+    def _sensed_margin(self, support: NDArray[np.bool_], com: Array, gravity: Array) -> float:
+        """Static margin [m] of ``support`` judged on its feet that sense contact: a support
+        whose sensor is off may not bear, so a lift or a re-step must leave three feet
+        known to bear around the centre of mass."""
+        legs = self._legs
+        return static_margin(com, legs.feet[support & legs.sensed], gravity)
 
     def _lift(self, leg: int) -> None:
         """Start a swing of ``leg`` toward its intended AEP."""

@@ -156,11 +156,7 @@ class FootholdSearch:
         """
         self.retries += 1
         swing.retries += 1
-        spot = self._odometry.body_to_odometry_xy(np.asarray(sensed_foot)[None, :2])[0]
-        swing.refused_xy.append((float(spot[0]), float(spot[1])))
-        del swing.refused_xy[:-MAX_REFUSED]
-        if self._config.hole_memory:
-            self.felt_holes.append(swing.refused_xy[-1])
+        self._remember_refused(swing, sensed_foot)
         if swing.aborting:
             # Even the lift-off point was refused (the ground changed): search anew, with
             # what this swing has learnt, and a fresh budget.
@@ -175,8 +171,8 @@ class FootholdSearch:
             swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
             if not len(swing.candidates) or self.over_budget(swing):
                 self.abort(leg, swing)
-        # Out of a hole, the foot need only clear the surrounding ground, which is at about
-        # the reference height, before it moves to the next candidate.
+        # Out of a hole, the foot rises a whole step height over the surrounding ground (at
+        # about the reference height) before it moves to the next candidate.
         swing.apex_z = min(
             max(swing.liftoff[2], self._refs[leg, 2]) + RETRY_LIFT_SHARE * self._config.step_height,
             self._top_z[leg],
@@ -186,11 +182,17 @@ class FootholdSearch:
     def forget_foothold(self, leg: int, swing: Swing) -> None:
         """The swing starts from a foothold that was lost: its lift-off spot is refused
         for this swing and remembered as a felt hole."""
-        spot = self._odometry.body_to_odometry_xy(swing.liftoff[None, :2])[0]
+        self._remember_refused(swing, swing.liftoff)
+        swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
+
+    def _remember_refused(self, swing: Swing, point_in_body: Array) -> None:
+        """Add the ground spot under ``point_in_body`` [m] to the swing's refused spots and
+        to the felt holes, in the odometry frame."""
+        spot = self._odometry.body_to_odometry_xy(np.asarray(point_in_body)[None, :2])[0]
         swing.refused_xy.append((float(spot[0]), float(spot[1])))
+        del swing.refused_xy[:-MAX_REFUSED]
         if self._config.hole_memory:
             self.felt_holes.append(swing.refused_xy[-1])
-        swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
 
     def catch_target(self, leg: int, swing: Swing) -> None:
         """The catch reflex lowers the foot at once onto the candidate nearest to it that was
