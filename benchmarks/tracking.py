@@ -1,0 +1,94 @@
+"""Path tracking on flat ground: crab angles and arcs, MuJoCo (or the kinematic simulator).
+
+Runs the default hexapod for ``--duration`` seconds (10) on flat ground, once per command:
+straight with crab angles 0, 0.3, ..., 3.0 rad, and arcs of radius 0.4 and 1.0 m with crab
+0.5 rad. Prints one Markdown row per run with the metrics ``tracking_error_max_m`` (largest
+distance from the commanded path) and ``heading_error_max_rad``, the mean speed, falls and
+stall, and whether the run passes (tracking below ``--tracking`` [m] and heading below
+``--heading`` [rad])::
+
+    MUJOCO_GL=egl .venv/bin/python benchmarks/tracking.py [--sim mujoco] [--workers 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any
+
+from freegait.run import run_episode
+from freegait.scenario import scenario_from_dict
+
+#: Straight crab angles [rad]: 0, 0.3, ..., 3.0.
+CRABS = tuple(round(0.3 * k, 1) for k in range(11))
+#: Arcs: (radius [m], crab [rad]).
+ARCS = ((0.4, 0.5), (1.0, 0.5))
+#: Ground the MuJoCo model covers [m]: 10 s at the default speed is about 3 m.
+REGION = [-4.5, 4.5, -4.5, 4.5]
+
+
+def cases() -> list[tuple[float, float]]:
+    """Every run's command as (radius [m], crab [rad]); straight runs have radius inf."""
+    return [(math.inf, crab) for crab in CRABS] + list(ARCS)
+
+
+def scenario_dict(sim: str, radius: float, crab: float, duration: float) -> dict[str, Any]:
+    """One run's scenario, as parsed TOML: flat ground, reference stance, one command."""
+    return {"duration": duration, "sim": sim, "mujoco": {"region": REGION},
+            "commands": [{"t": 0.0, "radius": radius, "crab": crab}]}
+
+
+def _episode(job: tuple[str, float, float, float]) -> dict[str, Any]:
+    sim, radius, crab, duration = job
+    return run_episode(scenario_from_dict(scenario_dict(sim, radius, crab, duration)),
+                       progress=False).metrics
+
+
+def passes(metrics: dict[str, Any], tracking: float, heading: float) -> bool:
+    """Tracking error below ``tracking`` [m] and heading error below ``heading`` [rad]."""
+    return (metrics["tracking_error_max_m"] < tracking
+            and metrics["heading_error_max_rad"] < heading)
+
+
+def _row(radius: float, crab: float, m: dict[str, Any], ok: bool) -> str:
+    arc = "straight" if math.isinf(radius) else f"arc {radius:g} m"
+    return (f"| {arc} | {crab:.1f} | {m['tracking_error_max_m'] * 1e3:.1f} | "
+            f"{m['heading_error_max_rad']:.3f} | {m['mean_speed_mps']:.3f} | {m['falls']} | "
+            f"{'yes' if m['stalled'] else 'no'} | {'yes' if ok else 'no'} |")
+
+
+def _positive(text: str) -> float:
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--sim", choices=("mujoco", "kinematic"), default="mujoco")
+    p.add_argument("--duration", type=_positive, default=10.0, help="[s] per run")
+    p.add_argument("--workers", type=int, choices=range(1, 65), default=2, metavar="N")
+    p.add_argument("--tracking", type=_positive, default=0.03, help="[m] pass below")
+    p.add_argument("--heading", type=_positive, default=0.05, help="[rad] pass below")
+    return p
+
+
+def main() -> None:
+    args = parser().parse_args()
+    jobs = [(args.sim, radius, crab, args.duration) for radius, crab in cases()]
+    with ProcessPoolExecutor(args.workers) as pool:
+        results = list(pool.map(_episode, jobs))
+    print("| command | crab [rad] | tracking max [mm] | heading max [rad] | mean speed [m/s] |"
+          " falls | stalled | passes |")
+    print("|---|---|---|---|---|---|---|---|")
+    ok = [passes(m, args.tracking, args.heading) for m in results]
+    for (_, radius, crab, _), m, good in zip(jobs, results, ok, strict=True):
+        print(_row(radius, crab, m, good))
+    print(f"\n{sum(ok)} of {len(ok)} runs pass ({args.sim}, {args.duration:g} s: tracking"
+          f" < {args.tracking * 1e3:g} mm and heading < {args.heading:g} rad)")
+
+
+if __name__ == "__main__":
+    main()
