@@ -59,19 +59,26 @@ def cell_summary(runs: dict[int, dict[str, Any]], least: float) -> dict[str, Any
 
 def _positive(text: str) -> float:
     value = float(text)
-    if not value > 0:
+    if not value > 0:  # NaN too
         raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
+def _count(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
     return value
 
 
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--n", type=int, choices=range(1, 100001), default=50, metavar="N",
+    p.add_argument("--n", type=_count, default=50,
                    help="stances (seeds 0..N-1) per robot and ground")
     p.add_argument("--sim", choices=("mujoco", "kinematic"), default="kinematic")
     p.add_argument("--duration", type=_positive, default=6.0, help="[s] per run")
     p.add_argument("--least", type=_positive, default=0.3, help="[m] net displacement to pass")
-    p.add_argument("--workers", type=int, choices=range(1, 65), default=2, metavar="N")
+    p.add_argument("--workers", type=_count, default=2)
     return p
 
 

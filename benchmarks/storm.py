@@ -90,16 +90,30 @@ def _row(sim: str, m: dict[str, Any]) -> str:
 
 def _positive(text: str) -> float:
     value = float(text)
-    if not value > 0:
+    if not value > 0:  # NaN too
         raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
+def _seed(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text}")
+    return value
+
+
+def _count(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
     return value
 
 
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--minutes", type=_positive, default=10.0, help="simulated minutes")
-    p.add_argument("--seed", type=int, choices=range(0, 2**31), default=0, metavar="SEED")
-    p.add_argument("--workers", type=int, choices=range(1, 65), default=2, metavar="N")
+    p.add_argument("--seed", type=_seed, default=0)
+    p.add_argument("--workers", type=_count, default=2)
     p.add_argument("--out", help="write each run's outputs (log, plots) to OUT/<sim>")
     return p
 

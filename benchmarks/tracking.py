@@ -60,8 +60,15 @@ def _row(radius: float, crab: float, m: dict[str, Any], ok: bool) -> str:
 
 def _positive(text: str) -> float:
     value = float(text)
-    if not value > 0:
+    if not value > 0:  # NaN too
         raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
+def _count(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
     return value
 
 
@@ -69,7 +76,7 @@ def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--sim", choices=("mujoco", "kinematic"), default="mujoco")
     p.add_argument("--duration", type=_positive, default=10.0, help="[s] per run")
-    p.add_argument("--workers", type=int, choices=range(1, 65), default=2, metavar="N")
+    p.add_argument("--workers", type=_count, default=2)
     p.add_argument("--tracking", type=_positive, default=0.03, help="[m] pass below")
     p.add_argument("--heading", type=_positive, default=0.05, help="[rad] pass below")
     return p

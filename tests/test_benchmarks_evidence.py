@@ -1,0 +1,139 @@
+"""The tracking, storm and random-stance benchmark scripts: arguments and pure helpers.
+
+No test here runs a long episode; the scripts' figures are in docs/mujoco.md.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+from pathlib import Path
+from types import ModuleType
+
+import numpy as np
+import pytest
+
+from freegait.command import schedule_from_tables
+from freegait.scenario import scenario_from_dict
+
+BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
+
+
+def _load(name: str) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(f"bench_{name}", BENCHMARKS / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+tracking = _load("tracking")
+storm = _load("storm")
+stances = _load("random_stances")
+
+
+@pytest.mark.parametrize(("script", "args", "field"), [
+    ("tracking", ["--sim", "webots"], "--sim"),
+    ("tracking", ["--duration", "0"], "--duration"),
+    ("tracking", ["--workers", "0"], "--workers"),
+    ("storm", ["--minutes", "-1"], "--minutes"),
+    ("storm", ["--minutes", "nan"], "--minutes"),
+    ("storm", ["--seed", "-3"], "--seed"),
+    ("random_stances", ["--n", "0"], "--n"),
+    ("random_stances", ["--least", "0"], "--least"),
+    ("random_stances", ["--workers", "two"], "--workers"),
+])
+def test_bad_arguments_exit_2_naming_the_option(
+    script: str, args: list[str], field: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    module = {"tracking": tracking, "storm": storm, "random_stances": stances}[script]
+    with pytest.raises(SystemExit) as exc:
+        module.parser().parse_args(args)
+    assert exc.value.code == 2
+    err = capsys.readouterr()
+    assert err.out == "" and "Traceback" not in err.err
+    errors = [line for line in err.err.splitlines() if "error:" in line]  # after the usage
+    assert len(errors) == 1 and f"error: argument {field}" in errors[0]
+
+
+def test_tracking_cases_are_the_crabs_and_the_two_arcs() -> None:
+    got = tracking.cases()
+    straight = [crab for radius, crab in got if math.isinf(radius)]
+    assert straight == pytest.approx(np.arange(0.0, 3.01, 0.3))
+    assert [c for c in got if not math.isinf(c[0])] == [(0.4, 0.5), (1.0, 0.5)]
+    for radius, crab in got:
+        scenario = scenario_from_dict(tracking.scenario_dict("kinematic", radius, crab, 10.0))
+        assert scenario.terrain_kind == "flat"
+        assert scenario.schedule.commands[0].crab == crab
+
+
+def test_tracking_pass_needs_both_errors_below_their_limits() -> None:
+    def m(tracking_m: float, heading: float) -> dict[str, float]:
+        return {"tracking_error_max_m": tracking_m, "heading_error_max_rad": heading}
+
+    assert tracking.passes(m(0.029, 0.049), 0.03, 0.05)
+    assert not tracking.passes(m(0.03, 0.0), 0.03, 0.05)
+    assert not tracking.passes(m(0.0, 0.05), 0.03, 0.05)
+
+
+def test_storm_is_deterministic_for_a_seed_and_differs_across_seeds() -> None:
+    a = storm.storm_commands(np.random.default_rng(5), 120.0)
+    b = storm.storm_commands(np.random.default_rng(5), 120.0)
+    c = storm.storm_commands(np.random.default_rng(6), 120.0)
+    assert a == b
+    assert a != c
+
+
+def test_storm_changes_every_2_to_4_s_within_the_controller_limits() -> None:
+    duration = 600.0
+    cmds = storm.storm_commands(np.random.default_rng(0), duration)
+    times = np.array([c["t"] for c in cmds])
+    assert times[0] == 0.0 and times[-1] < duration
+    gaps = np.diff(times)
+    assert np.all(gaps >= 2.0 - 1e-3) and np.all(gaps <= 4.0 + 1e-3)
+    assert len(cmds) == pytest.approx(duration / 3.0, rel=0.15)
+    commands = schedule_from_tables(cmds).commands  # every table is a valid command
+    for cmd in commands:
+        assert abs(cmd.crab) <= math.pi
+        assert cmd.max_speed == math.inf or cmd.max_speed <= math.hypot(0.3, 0.2)
+        assert cmd.max_yaw_rate == math.inf or cmd.max_yaw_rate <= 0.5
+    stops = sum(c.is_stop for c in commands)
+    assert stops == pytest.approx(storm.STOP_SHARE * len(cmds), abs=0.06 * len(cmds))
+    spots = [c for c in commands if c.radius == 0.0 and not c.is_stop]
+    assert {math.copysign(1.0, c.radius) for c in spots} == {-1.0, 1.0}  # both directions
+
+
+def test_storm_scenario_is_rough_ground_with_cells() -> None:
+    scenario = scenario_from_dict(storm.scenario_dict("mujoco", 1.0, 3))
+    assert scenario.duration == 60.0
+    assert scenario.terrain_kind == "forbidden_cells"
+    assert scenario.terrain_params["density"] == 0.15
+    assert scenario.terrain_params["cell"] == 0.05
+    assert scenario.terrain_params["base"]["amplitude"] == 0.02
+
+
+def test_ratio_summary_counts_short_segments_and_skips_none() -> None:
+    got = storm.ratio_summary([None, 0.5, 1.0, 0.7, None], least=0.6)
+    assert got == {"compared": 3, "short": 1, "min": 0.5, "median": 0.7}
+    assert storm.ratio_summary([None])["compared"] == 0
+
+
+def test_stance_scenarios_cover_every_robot_and_ground() -> None:
+    for ground in stances.GROUNDS:
+        for robot in ("hexapod", "octopod", "quadruped"):
+            scenario = scenario_from_dict(stances.scenario_dict("kinematic", robot, ground, 4, 6.0))
+            assert scenario.robot_model == robot
+            assert scenario.initial == "random" and scenario.initial_seed == 4
+    a = scenario_from_dict(stances.scenario_dict("kinematic", "hexapod", "flat", 1, 6.0))
+    b = scenario_from_dict(stances.scenario_dict("kinematic", "hexapod", "flat", 2, 6.0))
+    robot = a.build_robot()
+    assert not np.allclose(a.initial_feet(robot), b.initial_feet(robot))
+
+
+def test_stance_summary_passes_on_net_displacement_and_no_fall() -> None:
+    runs = {0: {"displacement_m": 0.5, "falls": 0}, 1: {"displacement_m": 0.29, "falls": 0},
+            2: {"displacement_m": 0.8, "falls": 1}, 3: {"displacement_m": 0.3, "falls": 0}}
+    got = stances.cell_summary(runs, 0.3)
+    assert got["runs"] == 4 and got["passed"] == 2 and got["falls"] == 1
+    assert got["failing"] == [1, 2]
+    assert got["min_m"] == 0.29 and got["median_m"] == pytest.approx((0.3 + 0.5) / 2)
