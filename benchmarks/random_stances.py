@@ -79,12 +79,15 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=_positive, default=6.0, help="[s] per run")
     p.add_argument("--least", type=_positive, default=0.3, help="[m] net displacement to pass")
     p.add_argument("--workers", type=_count, default=2)
+    p.add_argument("--robots", nargs="+", choices=sorted(BUILTIN_ROBOTS),
+                   default=sorted(BUILTIN_ROBOTS), metavar="ROBOT",
+                   help=f"built-in robots to run (default all: {' '.join(sorted(BUILTIN_ROBOTS))})")
     return p
 
 
 def main() -> None:
     args = parser().parse_args()
-    cells = [(r, g) for r in sorted(BUILTIN_ROBOTS) for g in GROUNDS]
+    cells = [(r, g) for r in args.robots for g in GROUNDS]
     jobs = [(args.sim, r, g, s, args.duration) for r, g in cells for s in range(args.n)]
     with ProcessPoolExecutor(args.workers) as pool:
         got = dict(zip(jobs, pool.map(_episode, jobs, chunksize=4), strict=True))
