@@ -42,6 +42,7 @@ stances = _load("random_stances")
     ("random_stances", ["--n", "0"], "--n"),
     ("random_stances", ["--least", "0"], "--least"),
     ("random_stances", ["--workers", "two"], "--workers"),
+    ("random_stances", ["--robots", "dog"], "--robots"),
 ])
 def test_bad_arguments_exit_2_naming_the_option(
     script: str, args: list[str], field: str, capsys: pytest.CaptureFixture[str]
