@@ -246,6 +246,10 @@ def test_forbidden_cells_on_rough_base() -> None:
     np.testing.assert_allclose(t.height(x, y)[~sol], base.height(x, y)[~sol] - 0.3)
     t2 = forbidden_cells(seed=2, base={"kind": "rough", "amplitude": 0.02, "seed": 9})
     assert t2.base == rough(amplitude=0.02, seed=9)
+    # A rough base table without a seed follows the holes' seed.
+    t3 = forbidden_cells(seed=5, base={"kind": "rough", "amplitude": 0.02})
+    assert t3.base == rough(amplitude=0.02, seed=5)
+    assert forbidden_cells(seed=6, base={"kind": "rough"}).base != t3.base
 
 
 def test_forbidden_cells_zero_density_all_solid() -> None:

@@ -34,6 +34,7 @@ from freegait.progress import (
     stall_mask,
 )
 from freegait.stability import energy_margin, longitudinal_margin
+from freegait.transitions import TRANSITION_KEYS, transition_metrics
 
 Array = NDArray[np.float64]
 
@@ -72,6 +73,7 @@ METRIC_KEYS = (
     "tripod_speed_mps",
     "speed_fraction",
     "segments",
+    *TRANSITION_KEYS,
 )
 
 
@@ -241,6 +243,7 @@ def compute_metrics(
         **stall_metrics(log, schedule),
         "commands": len(schedule.commands),
         "segments": segments(log, schedule),
+        **transition_metrics(log, schedule, _dt(log)),
     }
     found.update(_speed_metrics(found["mean_speed_mps"], _tripod_speed(log)))
     metrics = {key: found[key] for key in METRIC_KEYS}

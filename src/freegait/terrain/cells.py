@@ -2,7 +2,8 @@
 
 Both tile a random patch of about ``period`` metres (rounded to a whole number of cells or
 stones) over the whole plane. The surface under and between the holes comes from a
-``base`` terrain ("flat", "rough", a :class:`Terrain`, or a mapping with a ``kind``).
+``base`` terrain ("flat", "rough", a :class:`Terrain`, or a mapping with a ``kind``; a
+rough base without its own ``seed`` takes the holes' seed).
 """
 
 from __future__ import annotations
@@ -35,6 +36,10 @@ def _resolve_base(base: object, seed: int, start_clear_radius: float) -> Terrain
         return rough(seed=seed, start_clear_radius=start_clear_radius)
     if isinstance(base, Mapping) and "kind" in base:
         params = {k: v for k, v in base.items() if k != "kind"}
+        if base["kind"] == "rough":
+            # Without its own seed, a random base follows the holes' seed, so a sweep over
+            # terrain seeds varies both.
+            params.setdefault("seed", seed)
         return terrain_from_params(base["kind"], params)
     raise ConfigError(
         "terrain.base",
