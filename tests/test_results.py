@@ -6,6 +6,7 @@ from freegait.errors import ConfigError
 from freegait.results import (
     DENSITIES,
     GAITS,
+    SIMS,
     ResultsConfig,
     _cell,
     _claim,
@@ -16,38 +17,58 @@ from freegait.results import (
 )
 from freegait.results.config import DELAYS
 from freegait.results.studies import STUDIES, episodes_data, scenario_data
+from freegait.results.study_sections import (
+    balance_section,
+    delay_section,
+    gait_section,
+    memory_section,
+    transition_section,
+)
 from freegait.scenario import scenario_from_dict
 
 
-def cell(values, rate, speed=0.1):
+def cell(values, rate, speed=0.1, **medians):
+    metrics = {"mean_speed_mps": speed, **medians}
     return {
         "values": values,
         "success_rate": rate,
         "success_ci95": [max(rate - 0.1, 0.0), min(rate + 0.1, 1.0)],
-        "metrics": {"mean_speed_mps": {"median": speed, "ci95": [speed - 0.01, speed + 0.01]}},
+        "metrics": {k: {"median": v, "ci95": [v - 0.01, v + 0.01]} for k, v in metrics.items()},
     }
 
 
-def summary(free_rate, other_rate):
+def summary(free_rate, other_rate, sims=SIMS):
     cells = []
-    for g in GAITS:
-        for d in DENSITIES:
-            rate = free_rate if g == "free" else other_rate
-            cells.append(cell({"controller.gait": g, "terrain.density": _num(d),
-                               "commands": "straight"}, rate))
+    for sim in sims:
+        for g in GAITS:
+            for d in DENSITIES:
+                rate = free_rate if g == "free" else other_rate
+                cells.append(cell({"sim": sim, "controller.gait": g, "terrain.density": _num(d),
+                                   "commands": "straight"}, rate))
     return {"cells": cells}
 
 
 def test_claim_is_checked_against_the_table():
-    assert "higher than each" in _claim(summary(1.0, 0.5), "straight")[0]
-    refuted = _claim(summary(0.5, 0.5), "straight")[0]
-    assert "**not**" in refuted and "tripod at 0.2" in refuted
+    won = _claim(summary(1.0, 0.5), "straight", "mujoco")
+    assert "higher than each tripod's" in won and "which meets the goal" in won
+    refuted = _claim(summary(0.5, 0.5), "straight", "kinematic")
+    assert refuted.startswith("- kinematic:")
+    assert "**not** higher than tripod at 0.1" in refuted and "does **not** meet" in refuted
+
+
+def test_gait_section_without_mujoco_shows_kinematic_only():
+    lines = gait_section(summary(1.0, 0.2, sims=("kinematic",)), ResultsConfig(seeds=3))
+    header = next(line for line in lines if line.startswith("| density | free"))
+    assert "(kinematic)" in header and "MuJoCo" not in header
+    # The turn was not in this summary: its rows show no numbers.
+    turn = lines[lines.index("### Success rate, turn") + 4]
+    assert set(turn.strip("| ").split(" | ")[1:]) == {"-"}
 
 
 def test_cells_and_formatting():
     s = summary(0.9, 0.2)
-    c = _cell(s, **{"controller.gait": "wave", "terrain.density": _num(0.3),
-                    "commands": "straight"})
+    c = _cell(s, **{"sim": "mujoco", "controller.gait": "tripod_adaptive",
+                    "terrain.density": _num(0.3), "commands": "straight"})
     assert _rate(c) == "0.20 [0.10, 0.30]"
     assert _median(c, "mean_speed_mps", 1000, 1) == "100.0 [90.0, 110.0]"
     assert _median(c, "energy_margin_min_m") == "-"
@@ -55,24 +76,68 @@ def test_cells_and_formatting():
         _cell(s, **{"controller.gait": "gallop"})
 
 
+def test_transition_verdict_compares_peaks_and_tracking():
+    cells = [cell({"sim": "mujoco", "controller.gait": g}, 1.0,
+                  transition_accel_peak_mps2=peak, transition_tracking_error_m=track)
+             for g, peak, track in (("free", 2.0, 0.010), ("tripod_adaptive", 3.0, 0.005),
+                                    ("tripod", 4.0, 0.020))]
+    text = "\n".join(transition_section({"cells": cells}))
+    assert "against tripod_adaptive its peak acceleration is lower (2.00 vs 3.00" in text
+    assert "stays **not** closer to the new path (10.0 vs 5.0 mm)" in text
+    assert "against tripod its peak acceleration is lower (2.00 vs 4.00" in text
+
+
+def test_memory_verdict_uses_the_flat_speed_and_both_goals():
+    cells = [cell({"sim": "mujoco", "controller.hole_memory": m}, rate, speed)
+             for m, rate, speed in (("0", 0.9, 0.05), ("32", 0.97, 0.08))]
+    text = "\n".join(memory_section({"cells": cells}, {"mujoco": 0.2}))
+    assert "keeps 0.40 of its flat-ground speed (0.200 m/s) at success 0.97" in text
+    assert "**not** met" in text
+    met = "\n".join(memory_section({"cells": cells}, {"mujoco": 0.15}))
+    assert "keeps 0.53" in met and "is met." in met
+
+
+def test_delay_verdict_sees_the_tripod_and_the_trend():
+    cells = [cell({"sim": "kinematic", "controller.duty_delay": _num(d)}, 1.0, 0.25 - d / 4,
+                  duty_factor=0.5 + d / 2, tripod_share=0.95 - d)
+             for d in DELAYS]
+    text = "\n".join(delay_section({"cells": cells}))
+    assert "the duty factor rises at every step (0.5 to 0.75)" in text
+    assert "the speed falls at every step" in text
+    assert "with no delay the tripod emerges (one tripod in the air 0.95" in text
+
+
+def test_balance_verdict_counts_commands():
+    cells = [cell({"sim": "mujoco", "controller.balance": b, "commands": c}, 1.0,
+                  tracking_error_max_m=err)
+             for c, t, f in (("straight", 0.01, 0.02), ("arc r=0.5", 0.03, 0.02),
+                             ("crab 90 deg", 0.01, 0.05))
+             for b, err in (("trajectory", t), ("free", f))]
+    text = "\n".join(balance_section({"cells": cells}))
+    assert "for 2 of 3 commands; its largest median error is 30.0 mm" in text
+    assert "trajectory-free balance's 50.0 mm" in text
+
+
 def test_the_study_sweeps_are_valid_sweep_files():
     cfg = ResultsConfig(seeds=2, duration=2.0)
-    sizes = {name: study_spec(name, cfg) for name in STUDIES}
-    assert {s.name for s in sizes.values()} == {"gaits", "balance", "delay", "stances"}
+    specs = {name: study_spec(name, cfg) for name in STUDIES}
+    assert {s.name for s in specs.values()} == set(STUDIES)
     from freegait.sweep.grid import check_axes, expand
 
-    for spec in sizes.values():
+    for spec in specs.values():
         check_axes(spec)  # every axis value is a valid scenario field
-    # Every gait, density and command, on `seeds` terrains each.
-    assert len(expand(sizes["gaits"])) == len(GAITS) * len(DENSITIES) * 2 * cfg.seeds
-    assert sizes["gaits"].base["duration"] == 2.0
-    assert len(expand(sizes["stances"])) == 100
-    axes = {a.name: a.values for a in sizes["gaits"].axes}
+    # Every simulator, gait, density and command, on `seeds` terrains each.
+    assert len(expand(specs["gaits"])) == 2 * len(GAITS) * len(DENSITIES) * 2 * cfg.seeds
+    assert specs["gaits"].base["duration"] == 2.0
+    assert len(expand(specs["stances"])) == 100
+    axes = {a.name: a.values for a in specs["gaits"].axes}
     assert axes["controller.gait"] == GAITS and axes["terrain.density"] == DENSITIES
-    assert {a.name: a.values for a in sizes["delay"].axes}["controller.duty_delay"] == DELAYS
-    # Seeds scale with the option, with a floor: balance max(5, seeds // 3).
-    assert len(study_spec("balance", ResultsConfig(seeds=30)).axes[-1].values) == 10
-    assert len(sizes["balance"].axes[-1].values) == 5
+    assert axes["sim"] == ("kinematic", "mujoco")
+    assert {a.name: a.values for a in specs["delay"].axes}["controller.duty_delay"] == DELAYS
+    for name in ("transitions", "memory", "balance", "delay"):
+        assert {a.name: a.values for a in specs[name].axes}["seed"] == (0, 1)
+    kinematic = study_spec("balance", ResultsConfig(seeds=2, mujoco=False))
+    assert {a.name: a.values for a in kinematic.axes}["sim"] == ("kinematic",)
     with pytest.raises(ConfigError):
         ResultsConfig(seeds=0)
     with pytest.raises(ConfigError) as err:

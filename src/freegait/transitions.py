@@ -81,7 +81,8 @@ def alternating_share(swinging: NDArray[np.bool_]) -> float | None:
 
 def _swinging(log: EpisodeLog) -> NDArray[np.bool_]:
     if log.phase is not None:
-        return np.asarray(log.phase) != 0
+        swinging: NDArray[np.bool_] = np.asarray(log.phase) != 0
+        return swinging
     return ~np.asarray(log.stance, dtype=bool)
 
 

@@ -14,19 +14,28 @@ from collections.abc import Callable
 from pathlib import Path
 
 from freegait.outputs import write_atomic
-from freegait.results.config import DELAYS, DENSITIES, GAITS, ResultsConfig
+from freegait.results.config import DELAYS, DENSITIES, GAITS, SIMS, ResultsConfig
 from freegait.results.sections import (
     bench_section,
     flat_ground_section,
     mujoco_section,
     stance_section,
 )
-from freegait.results.studies import STUDIES, log, run_study, study_data, study_spec
+from freegait.results.studies import (
+    STUDIES,
+    episode,
+    log,
+    run_study,
+    study_data,
+    study_spec,
+)
 from freegait.results.study_sections import (
     _claim,
     balance_section,
     delay_section,
     gait_section,
+    memory_section,
+    transition_section,
 )
 from freegait.results.tables import _cell, _median, _num, _rate
 
@@ -34,6 +43,7 @@ __all__ = [
     "DELAYS",
     "DENSITIES",
     "GAITS",
+    "SIMS",
     "STUDIES",
     "ResultsConfig",
     "_cell",
@@ -45,6 +55,18 @@ __all__ = [
     "study_spec",
     "write_results",
 ]
+
+
+def flat_speeds(cfg: ResultsConfig) -> dict[str, float]:
+    """Mean speed [m/s] of the free gait walking straight on flat ground for
+    ``cfg.duration``, per simulator: the reference of the foothold-memory study."""
+    sims = SIMS if cfg.mujoco else ("kinematic",)
+    return {
+        sim: float(episode({"duration": cfg.duration, "sim": sim,
+                            "commands": [{"t": 0.0, "radius": float("inf")}]})
+                   ["metrics"]["mean_speed_mps"])
+        for sim in sims
+    }
 
 
 def write_results(
@@ -62,7 +84,9 @@ def write_results(
     steps: list[tuple[str, Callable[[], list[str]]]] = [
         ("flat ground", flat_ground_section),
         ("random stances", lambda: stance_section(study("stances"), work)),
+        ("transitions", lambda: transition_section(study("transitions"))),
         ("gaits", lambda: gait_section(study("gaits"), cfg)),
+        ("memory", lambda: memory_section(study("memory"), flat_speeds(cfg))),
         ("balance", lambda: balance_section(study("balance"))),
         ("delay", lambda: delay_section(study("delay"))),
     ]

@@ -8,9 +8,11 @@ from freegait import validation as v
 
 #: Gaits, forbidden-cell densities and duty delays [s] of the studies (their sweep files in
 #: ``freegait/data/studies/`` list the same values).
-GAITS = ("free", "tripod", "ripple", "wave")
-DENSITIES = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)
+GAITS = ("free", "tripod", "tripod_adaptive")
+DENSITIES = (0.1, 0.2, 0.3, 0.4)
 DELAYS = (0.0, 0.05, 0.1, 0.2, 0.3, 0.5)
+#: The simulators every study runs on, the one that judges first.
+SIMS = ("mujoco", "kinematic")
 
 
 @dataclass(frozen=True)
@@ -18,14 +20,14 @@ class ResultsConfig:
     """How big the study is.
 
     Attributes:
-        seeds: terrains per grid cell of the gait comparison (the issue asks for 30).
+        seeds: terrains per grid cell of every study.
         duration: episode length [s] of the terrain sweeps.
         workers: parallel episodes (``None``: all cores).
-        mujoco: also run the MuJoCo episodes.
+        mujoco: also run every study in MuJoCo (else kinematic only).
     """
 
     seeds: int = 30
-    duration: float = 15.0
+    duration: float = 8.0
     workers: int | None = None
     mujoco: bool = True
 

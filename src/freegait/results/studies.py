@@ -13,7 +13,7 @@ from typing import Any
 
 from freegait.results.config import ResultsConfig
 
-STUDIES = ("gaits", "balance", "delay", "stances")
+STUDIES = ("transitions", "gaits", "memory", "balance", "delay", "stances")
 
 
 @dataclass(frozen=True)
@@ -22,19 +22,19 @@ class Scaling:
 
     Attributes:
         duration: set ``base.duration`` to ``ResultsConfig.duration``.
-        seed_axis: the axis of seeds resized to ``max(least, seeds // divisor)``, if any.
+        seed_axis: the axis of seeds resized to ``ResultsConfig.seeds``, if any.
     """
 
     duration: bool = False
     seed_axis: str | None = None
-    divisor: int = 1
-    least: int = 1
 
 
 SCALING = {
-    "gaits": Scaling(duration=True, seed_axis="terrain.seed"),
-    "balance": Scaling(duration=True, seed_axis="seed", divisor=3, least=5),
-    "delay": Scaling(seed_axis="terrain.seed", divisor=6, least=3),
+    "transitions": Scaling(seed_axis="seed"),
+    "gaits": Scaling(duration=True, seed_axis="seed"),
+    "memory": Scaling(duration=True, seed_axis="seed"),
+    "balance": Scaling(duration=True, seed_axis="seed"),
+    "delay": Scaling(duration=True, seed_axis="seed"),
     "stances": Scaling(),
 }
 
@@ -51,8 +51,9 @@ def study_data(name: str, cfg: ResultsConfig) -> dict[str, Any]:
     if scaling.duration:
         data["base"]["duration"] = cfg.duration
     if scaling.seed_axis is not None:
-        seeds = max(scaling.least, cfg.seeds // scaling.divisor)
-        data["axes"][scaling.seed_axis] = {"range": seeds}
+        data["axes"][scaling.seed_axis] = {"range": cfg.seeds}
+    if not cfg.mujoco and "sim" in data["axes"]:
+        data["axes"]["sim"] = ["kinematic"]
     return data
 
 

@@ -1,28 +1,71 @@
-"""The sections of the results page made from the sweeps' summaries."""
+"""The sections of the results page made from the sweeps' summaries.
+
+Every study runs on both simulators (the ``sim`` axis); MuJoCo judges, the kinematic
+numbers stand beside it. A study run without MuJoCo (``--no-mujoco``) shows ``-`` there.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
-from freegait.results.config import DELAYS, DENSITIES, GAITS, ResultsConfig
-from freegait.results.tables import _cell, _median, _num, _rate, _table
+from freegait.results.config import DELAYS, DENSITIES, GAITS, SIMS, ResultsConfig
+from freegait.results.tables import _cells, _median, _num, _rate, _table
+
+Summary = Mapping[str, Any]
+SIM_NAMES = {"mujoco": "MuJoCo", "kinematic": "kinematic"}
+#: The #8 goal of the scarce-foothold sweep: success at every density at least this.
+SUCCESS_GOAL = 0.95
+#: The foothold memory's goal: speed at density 0.4 over the flat-ground speed.
+MEMORY_SPEED_GOAL = 0.5
 
 
-def gait_section(summary: Mapping[str, Any], cfg: ResultsConfig) -> list[str]:
+def _find(summary: Summary, **values: str) -> Mapping[str, Any] | None:
+    found = _cells(summary, **values)
+    return found[0] if len(found) == 1 else None
+
+
+def _sims(summary: Summary) -> tuple[str, ...]:
+    present = {c["values"].get("sim") for c in summary["cells"]}
+    return tuple(s for s in SIMS if s in present)
+
+
+def _rate_of(cell: Mapping[str, Any] | None) -> str:
+    return "-" if cell is None or cell["success_rate"] is None else _rate(cell)
+
+
+def _med(cell: Mapping[str, Any] | None, metric: str, scale: float = 1.0, digits: int = 3) -> str:
+    return "-" if cell is None else _median(cell, metric, scale, digits)
+
+
+def _value(cell: Mapping[str, Any] | None, metric: str) -> float | None:
+    if cell is None:
+        return None
+    value = cell["success_rate"] if metric == "success_rate" else (
+        cell["metrics"].get(metric) or {}).get("median")
+    return None if value is None else float(value)
+
+
+def _gait_cell(summary: Summary, sim: str, gait: str, density: float,
+               command: str) -> Mapping[str, Any] | None:
+    return _find(summary, sim=sim, **{"controller.gait": gait, "terrain.density": _num(density),
+                                      "commands": command})
+
+
+# ---- (b) scarce footholds ------------------------------------------------------------------
+def gait_section(summary: Summary, cfg: ResultsConfig) -> list[str]:
     lines = [
-        "## Free gait against periodic gaits on forbidden cells",
+        "## Scarce footholds: free gait against the plain and the adaptive tripod",
         "",
-        f"Hexapod on 4 cm forbidden cells, {cfg.seeds} terrains per density, {cfg.duration:g} s "
-        "episodes, straight ahead or a sudden 0.5 m-radius left turn at 3 s. Success: no fall, "
-        "not stalled, and at least 0.5 m travelled. Success rates with Wilson 95 % intervals; "
-        "medians with bootstrap 95 % intervals. The periodic gaits share the free gait's AEPs, "
-        "foothold search, swing and balance; only the gait pattern differs (docs/controller.md). "
-        "A fixed pattern lifts the next legs on schedule even while a foot is still searching "
-        "for ground, or after a sudden command change has lengthened the swings, and then the "
-        "robot tips; the wave gait, one leg at a time, tips least but is slow.",
+        f"Hexapod on forbidden cells of 5 cm over rough ground (2 cm), {cfg.seeds} terrains "
+        f"per cell, {cfg.duration:g} s episodes, straight ahead or a sudden 0.5 m-radius left "
+        "turn at 2 s. Success: no fall, not stalled, and at least 0.5 m travelled. Success "
+        "rates with Wilson 95 % intervals; medians with bootstrap 95 % intervals. "
+        "`tripod` lifts on its clock; `tripod_adaptive` lifts a group only once the other "
+        "group has touched down and the stance would stay stable (docs/controller.md). All "
+        "three share the AEPs, the foothold search, the swing and the balance.",
         "",
     ]
     for command in ("straight", "turn"):
@@ -30,167 +73,251 @@ def gait_section(summary: Mapping[str, Any], cfg: ResultsConfig) -> list[str]:
     return lines
 
 
-def _gait_cell(summary: Mapping[str, Any], gait: str, density: float,
-               command: str) -> Mapping[str, Any]:
-    return _cell(summary, **{"controller.gait": gait, "terrain.density": _num(density),
-                             "commands": command})
-
-
-def _gait_tables(summary: Mapping[str, Any], command: str) -> list[str]:
-    """Success rates, the claim checked, and medians of one command of the gait study."""
-    lines = [f"### Success rate, {command}", ""]
-    rows = [[f"{d:g}", *(_rate(_gait_cell(summary, g, d, command)) for g in GAITS)]
-            for d in DENSITIES]
-    lines += [*_table(["density", *GAITS], rows), ""]
-    lines += [*_claim(summary, command), ""]
-    lines += [f"### Median speed [m/s] and stability margins [mm], {command}", ""]
+def _gait_tables(summary: Summary, command: str) -> list[str]:
+    sims = _sims(summary)
+    header = ["density", *(f"{g} ({SIM_NAMES[s]})" for s in sims for g in GAITS)]
+    rows = [[f"{d:g}", *(_rate_of(_gait_cell(summary, s, g, d, command))
+                         for s in sims for g in GAITS)] for d in DENSITIES]
+    lines = [f"### Success rate, {command}", "", *_table(header, rows), ""]
+    lines += [*(_claim(summary, command, s) for s in sims), ""]
     rows = []
     for d in DENSITIES:
         for g in GAITS:
-            c = _gait_cell(summary, g, d, command)
-            rows.append([
-                f"{d:g}",
-                g,
-                _median(c, "mean_speed_mps"),
-                _median(c, "min_stability_margin_m", 1000, 1),
-                _median(c, "longitudinal_margin_min_m", 1000, 1),
-                _median(c, "energy_margin_min_m", 1000, 1),
-                _median(c, "duty_factor", 1, 2),
-            ])
-    header = ["density", "gait", "speed", "static margin min", "longitudinal min",
-              "energy min", "duty factor"]
-    return [*_table(header, rows), ""]
+            cells = [_gait_cell(summary, s, g, d, command) for s in sims]
+            rows.append([f"{d:g}", g,
+                         *(_med(c, "mean_speed_mps") for c in cells),
+                         *(_med(c, "tracking_error_max_m", 1000, 1) for c in cells),
+                         *(_med(c, "duty_factor", 1, 2) for c in cells)])
+    header = ["density", "gait", *(f"speed [m/s] ({SIM_NAMES[s]})" for s in sims),
+              *(f"tracking [mm] ({SIM_NAMES[s]})" for s in sims),
+              *(f"duty factor ({SIM_NAMES[s]})" for s in sims)]
+    return [*lines, f"### Median speed, tracking error and duty factor, {command}", "",
+            *_table(header, rows), ""]
 
 
-def _claim(summary: Mapping[str, Any], command: str) -> list[str]:
-    """The paper's claim checked on the table: free beats every periodic gait from 0.2 up."""
+def _claim(summary: Summary, command: str, sim: str) -> str:
+    """The verdict of one command and simulator: the free gait's success rate against each
+    periodic gait's at every density, and against the goal."""
     worse = []
+    lowest = (2.0, 0.0)
     for d in DENSITIES:
-        if d < 0.2:
+        free = _value(_gait_cell(summary, sim, "free", d, command), "success_rate")
+        if free is None:
             continue
-        free = _cell(
-            summary, **{"controller.gait": "free", "terrain.density": _num(d), "commands": command}
-        )["success_rate"]
+        lowest = min(lowest, (free, d))
         for g in GAITS[1:]:
-            other = _cell(
-                summary, **{"controller.gait": g, "terrain.density": _num(d), "commands": command}
-            )["success_rate"]
-            if not free > other:
+            other = _value(_gait_cell(summary, sim, g, d, command), "success_rate")
+            if other is not None and not free > other:
                 worse.append(f"{g} at {d:g}")
-    if worse:
-        return [
-            f"At densities 0.2 and above the free gait's success rate is **not** higher "
-            f"than: {', '.join(worse)}."
-        ]
+    where = SIM_NAMES[sim]
+    versus = (f"the free gait's success rate is **not** higher than {', '.join(worse)}"
+              if worse else "the free gait's success rate is higher than each tripod's at "
+              "every density")
+    goal = "meets" if lowest[0] >= SUCCESS_GOAL else "does **not** meet"
+    return (f"- {where}: {versus}; its lowest rate is {lowest[0]:.2f} (density "
+            f"{lowest[1]:g}), which {goal} the goal of {SUCCESS_GOAL:g} at every density.")
+
+
+# ---- (a) sudden command changes ------------------------------------------------------------
+TRANSITION_GAITS = ("free", "tripod_adaptive", "tripod")
+
+
+def transition_section(summary: Summary) -> list[str]:
+    sims = _sims(summary)
+    rows = []
+    for s in sims:
+        for g in TRANSITION_GAITS:
+            c = _find(summary, sim=s, **{"controller.gait": g})
+            rows.append([SIM_NAMES[s], g, _rate_of(c),
+                         _med(c, "transition_accel_peak_mps2", 1, 2),
+                         _med(c, "steady_accel_p95_mps2", 1, 2),
+                         _med(c, "transition_tracking_error_m", 1000, 1),
+                         _med(c, "tracking_error_max_m", 1000, 1)])
+    verdicts = [_transition_verdict(summary, s) for s in sims]
     return [
-        "At every density from 0.2 up, the free gait's success rate is higher than each "
-        "periodic gait's."
+        "## Sudden command changes",
+        "",
+        "Hexapod on rough ground (2 cm), 8 s: straight, then at 2 s a 0.5 m left arc, at 4 s "
+        "crabbing at 90 degrees, at 6 s a 0.5 m right arc; 30 terrains per gait. The body's "
+        "horizontal acceleration is the second difference of its position over 0.1 s; its "
+        "peak within 1 s after each change, the 95th percentile over the whole walk (the "
+        "steady level), the largest distance from the new command's path within 1 s after a "
+        "change, and over the whole episode. Medians over terrains, bootstrap 95 % intervals.",
+        "",
+        *_table(["simulator", "gait", "success", "peak after a change [m/s^2]",
+                 "steady p95 [m/s^2]", "tracking after a change [mm]",
+                 "tracking, whole walk [mm]"], rows),
+        "",
+        *verdicts,
+        "",
     ]
 
 
-def balance_section(summary: Mapping[str, Any]) -> list[str]:
+def _transition_verdict(summary: Summary, sim: str) -> str:
+    def of(gait: str, metric: str) -> float | None:
+        return _value(_find(summary, sim=sim, **{"controller.gait": gait}), metric)
+
+    free_peak = of("free", "transition_accel_peak_mps2")
+    free_track = of("free", "transition_tracking_error_m")
+    parts = []
+    for g in TRANSITION_GAITS[1:]:
+        peak, track = of(g, "transition_accel_peak_mps2"), of(g, "transition_tracking_error_m")
+        if None in (free_peak, free_track, peak, track):
+            continue
+        assert free_peak is not None and free_track is not None  # for the type checker
+        assert peak is not None and track is not None
+        smoother = "lower" if free_peak < peak else "**not** lower"
+        closer = "closer" if free_track < track else "**not** closer"
+        parts.append(f"against {g} its peak acceleration is {smoother} ({free_peak:.2f} vs "
+                     f"{peak:.2f} m/s^2) and it stays {closer} to the new path "
+                     f"({1000 * free_track:.1f} vs {1000 * track:.1f} mm)")
+    return f"- {SIM_NAMES[sim]}: free gait " + ("; ".join(parts) or "no comparison") + "."
+
+
+# ---- the foothold memory -------------------------------------------------------------------
+def memory_section(summary: Summary, flat_speed: Mapping[str, float]) -> list[str]:
+    """The free gait at density 0.4 with the felt-hole memory off and on; ``flat_speed``
+    [m/s] per simulator, the same walk on flat ground."""
+    rows, verdicts = [], []
+    for s in _sims(summary):
+        speeds = {}
+        for memory, label in (("0", "off"), ("32", "on (32 spots)")):
+            c = _find(summary, sim=s, **{"controller.hole_memory": memory})
+            speed = _value(c, "mean_speed_mps")
+            speeds[memory] = speed
+            of_flat = f"{speed / flat_speed[s]:.2f}" if speed is not None else "-"
+            rows.append([SIM_NAMES[s], label, _rate_of(c), _med(c, "mean_speed_mps"), of_flat])
+        on = speeds["32"]
+        c_on = _find(summary, sim=s, **{"controller.hole_memory": "32"})
+        rate = _value(c_on, "success_rate")
+        if on is not None and rate is not None:
+            share = on / flat_speed[s]
+            met = share >= MEMORY_SPEED_GOAL and rate >= SUCCESS_GOAL
+            verdicts.append(
+                f"- {SIM_NAMES[s]}: with the memory the free gait keeps {share:.2f} of its "
+                f"flat-ground speed ({flat_speed[s]:.3f} m/s) at success {rate:.2f}; the goal "
+                f"({MEMORY_SPEED_GOAL:g} of the speed at success {SUCCESS_GOAL:g}) is "
+                + ("met." if met else "**not** met."))
+    return [
+        "## Holes felt, remembered",
+        "",
+        "Free gait on forbidden cells of 5 cm at density 0.4 over rough ground (2 cm), "
+        "straight, 30 terrains; `hole_memory` keeps the last spots where a foot found no "
+        "ground (in the odometry frame) so that the legs that follow do not probe them again "
+        "(docs/controller.md). Speed is the median mean speed; its share is of the same walk "
+        "on flat ground.",
+        "",
+        *_table(["simulator", "memory", "success", "speed [m/s]", "share of flat speed"], rows),
+        "",
+        *verdicts,
+        "",
+    ]
+
+
+# ---- (c) trajectory balance ----------------------------------------------------------------
+BALANCE_COMMANDS = ("straight", "arc r=0.5", "crab 90 deg")
+
+
+def balance_section(summary: Summary) -> list[str]:
+    sims = _sims(summary)
     rows = []
-    tracking: dict[str, list[float]] = {"trajectory": [], "free": []}
-    for terrain in ("flat", "rough 3 cm", "cells 0.2"):
-        for command in ("straight", "arc r=0.5", "crab 90 deg"):
-            row = [terrain, command]
+    for command in BALANCE_COMMANDS:
+        row = [command]
+        for s in sims:
             for balance in ("trajectory", "free"):
-                c = _cell(
-                    summary,
-                    **{"controller.balance": balance, "terrain": terrain, "commands": command},
-                )
-                row += [_median(c, "tracking_error_max_m", 1000, 1), _rate(c)]
-                tracking[balance].append(c["metrics"]["tracking_error_max_m"]["median"])
-            rows.append(row)
-    kept = sum(1 for a, b in zip(tracking["trajectory"], tracking["free"], strict=True) if a <= b)
-    verdict = (
-        f"Trajectory balance tracks at least as closely as trajectory-free balance in {kept} "
-        f"of {len(rows)} rows; its largest median tracking error is "
-        f"{1000 * max(tracking['trajectory']):.1f} mm, trajectory-free balance's "
-        f"{1000 * max(tracking['free']):.1f} mm."
-    )
+                c = _find(summary, sim=s, **{"controller.balance": balance, "commands": command})
+                row += [_med(c, "tracking_error_max_m", 1000, 1), _rate_of(c)]
+        rows.append(row)
+    header = ["command", *(f"{b}: {what} ({SIM_NAMES[s]})" for s in sims
+                           for b in ("trajectory", "free") for what in ("tracking [mm]",
+                                                                        "success"))]
     return [
         "## Trajectory balance (eq. 7) against trajectory-free balance (eq. 5)",
         "",
-        "Largest distance of the body centre from the commanded path [mm] (median over "
-        "terrains, bootstrap 95 % interval) and success rate. The paper's claim is that the "
+        "Hexapod on forbidden cells of 5 cm at density 0.2 over rough ground (2 cm), 30 "
+        "terrains per cell. Largest distance of the body centre from the commanded path [mm] "
+        "(median, bootstrap 95 % interval) and success rate. The paper's claim is that the "
         "balance constrained to the trajectory keeps the robot on its path despite the "
         "footholds that terrain imposes.",
         "",
-        *_table(
-            [
-                "terrain",
-                "command",
-                "trajectory: tracking [mm]",
-                "trajectory: success",
-                "free: tracking [mm]",
-                "free: success",
-            ],
-            rows,
-        ),
+        *_table(header, rows),
         "",
-        verdict,
+        *(_balance_verdict(summary, s) for s in sims),
         "",
     ]
 
 
-def delay_section(summary: Mapping[str, Any]) -> list[str]:
+def _balance_verdict(summary: Summary, sim: str) -> str:
+    pairs = []
+    for command in BALANCE_COMMANDS:
+        t, f = (_value(_find(summary, sim=sim, **{"controller.balance": b, "commands": command}),
+                       "tracking_error_max_m") for b in ("trajectory", "free"))
+        if t is not None and f is not None:
+            pairs.append((t, f))
+    if not pairs:
+        return f"- {SIM_NAMES[sim]}: no comparison."
+    kept = sum(1 for t, f in pairs if t <= f)
+    return (f"- {SIM_NAMES[sim]}: trajectory balance tracks at least as closely as "
+            f"trajectory-free balance for {kept} of {len(pairs)} commands; its largest median "
+            f"error is {1000 * max(t for t, _ in pairs):.1f} mm, trajectory-free balance's "
+            f"{1000 * max(f for _, f in pairs):.1f} mm.")
+
+
+# ---- (d) the delay -------------------------------------------------------------------------
+def delay_section(summary: Summary) -> list[str]:
+    sims = _sims(summary)
     rows = []
-    series: dict[str, list[float]] = {
-        "duty_factor": [],
-        "mean_speed_mps": [],
-        "min_stability_margin_m": [],
-        "longitudinal_margin_min_m": [],
-    }
     for d in DELAYS:
-        c = _cell(summary, **{"controller.duty_delay": _num(d)})
-        rows.append(
-            [
-                f"{d:g}",
-                _median(c, "duty_factor", 1, 3),
-                _median(c, "mean_speed_mps"),
-                _median(c, "min_stability_margin_m", 1000, 1),
-                _median(c, "longitudinal_margin_min_m", 1000, 1),
-                _median(c, "energy_margin_min_m", 1000, 1),
-            ]
-        )
-        for key in series:
-            series[key].append(c["metrics"][key]["median"])
-
-    def trend(values: list[float], scale: float, unit: str) -> str:
-        steps = np.diff(values)
-        span = f"{scale * values[0]:.3g} to {scale * values[-1]:.3g}{unit}"
-        if np.all(steps > 0):
-            return f"rises at every step ({span})"
-        if np.all(steps < 0):
-            return f"falls at every step ({span})"
-        overall = "rises" if values[-1] > values[0] else "falls"
-        return f"{overall} overall ({span}), though not at every step"
-
-    verdict = (
-        f"With more delay the duty factor {trend(series['duty_factor'], 1, '')}; the speed "
-        f"{trend(series['mean_speed_mps'], 1, ' m/s')}; the least static margin "
-        f"{trend(series['min_stability_margin_m'], 1000, ' mm')}; and the least "
-        f"longitudinal margin {trend(series['longitudinal_margin_min_m'], 1000, ' mm')}."
-    )
+        cells = [_find(summary, sim=s, **{"controller.duty_delay": _num(d)}) for s in sims]
+        rows.append([f"{d:g}",
+                     *(_med(c, "duty_factor", 1, 3) for c in cells),
+                     *(_med(c, "tripod_share", 1, 2) for c in cells),
+                     *(_med(c, "mean_speed_mps") for c in cells),
+                     *(_med(c, "longitudinal_margin_min_m", 1000, 1) for c in cells)])
+    header = ["delay [s]", *(f"{what} ({SIM_NAMES[s]})" for what in
+                             ("duty factor", "tripod share", "speed [m/s]",
+                              "longitudinal min [mm]") for s in sims)]
     return [
-        "## The delay: duty factor, speed and margins",
+        "## The delay: duty factor, the tripod, speed and margins",
         "",
-        "Free gait, hexapod on rough ground (2 cm amplitude), straight, 10 s; `duty_delay` "
-        "is the wait after a leg is allowed to step before it lifts. Medians over terrains.",
+        "Free gait, hexapod on rough ground (2 cm), straight, 30 terrains; `duty_delay` is "
+        "the wait after a leg is allowed to step before it lifts. The tripod share is the "
+        "share of the time with a leg in the air (after the first second) in which exactly "
+        "one tripod is in the air. Medians over terrains.",
         "",
-        *_table(
-            [
-                "delay [s]",
-                "duty factor",
-                "speed [m/s]",
-                "static margin min [mm]",
-                "longitudinal min [mm]",
-                "energy min [mm]",
-            ],
-            rows,
-        ),
+        *_table(header, rows),
         "",
-        verdict,
+        *(_delay_verdict(summary, s) for s in sims),
         "",
     ]
+
+
+def _trend(values: Sequence[float], scale: float, unit: str) -> str:
+    steps = np.diff(values)
+    span = f"{scale * values[0]:.3g} to {scale * values[-1]:.3g}{unit}"
+    if np.all(steps > 0):
+        return f"rises at every step ({span})"
+    if np.all(steps < 0):
+        return f"falls at every step ({span})"
+    overall = "rises" if values[-1] > values[0] else "falls"
+    return f"{overall} overall ({span}), though not at every step"
+
+
+def _delay_verdict(summary: Summary, sim: str) -> str:
+    series: dict[str, list[float]] = {"duty_factor": [], "tripod_share": [],
+                                      "mean_speed_mps": []}
+    for d in DELAYS:
+        c = _find(summary, sim=sim, **{"controller.duty_delay": _num(d)})
+        for key, values in series.items():
+            v = _value(c, key)
+            if v is not None:
+                values.append(v)
+    if any(len(v) != len(DELAYS) for v in series.values()):
+        return f"- {SIM_NAMES[sim]}: incomplete."
+    share0 = series["tripod_share"][0]
+    tripod = "emerges" if share0 >= 0.8 else "does **not** emerge"
+    return (f"- {SIM_NAMES[sim]}: with more delay the duty factor "
+            f"{_trend(series['duty_factor'], 1, '')} and the speed "
+            f"{_trend(series['mean_speed_mps'], 1, ' m/s')}; with no delay the tripod {tripod} "
+            f"(one tripod in the air {share0:.2f} of the time a leg is, "
+            f"{series['tripod_share'][-1]:.2f} at {DELAYS[-1]:g} s).")

@@ -37,6 +37,11 @@ SUMMARY_METRICS = (
     "energy_margin_min_m",
     "duty_factor",
     "tracking_error_max_m",
+    "heading_error_max_rad",
+    "transition_accel_peak_mps2",
+    "steady_accel_p95_mps2",
+    "transition_tracking_error_m",
+    "tripod_share",
 )
 _SHORT = {
     "mean_speed_mps": "speed [m/s]",
@@ -45,6 +50,11 @@ _SHORT = {
     "energy_margin_min_m": "energy margin [m]",
     "duty_factor": "duty factor",
     "tracking_error_max_m": "tracking err. [m]",
+    "heading_error_max_rad": "heading err. [rad]",
+    "transition_accel_peak_mps2": "change accel. [m/s^2]",
+    "steady_accel_p95_mps2": "steady accel. [m/s^2]",
+    "transition_tracking_error_m": "change tracking [m]",
+    "tripod_share": "tripod share",
 }
 
 
