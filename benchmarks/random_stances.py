@@ -18,6 +18,7 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
+from cli_args import at_least, positive
 
 from freegait.robot import BUILTIN_ROBOTS
 from freegait.run import run_episode
@@ -57,28 +58,14 @@ def cell_summary(runs: dict[int, dict[str, Any]], least: float) -> dict[str, Any
             "failing": sorted(s for s, m in runs.items() if not passes(m, least))}
 
 
-def _positive(text: str) -> float:
-    value = float(text)
-    if not value > 0:  # NaN too
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
-
-
-def _count(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
-    return value
-
-
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--n", type=_count, default=50,
+    p.add_argument("--n", type=at_least(1), default=50,
                    help="stances (seeds 0..N-1) per robot and ground")
     p.add_argument("--sim", choices=("mujoco", "kinematic"), default="kinematic")
-    p.add_argument("--duration", type=_positive, default=6.0, help="[s] per run")
-    p.add_argument("--least", type=_positive, default=0.3, help="[m] net displacement to pass")
-    p.add_argument("--workers", type=_count, default=2)
+    p.add_argument("--duration", type=positive, default=6.0, help="[s] per run")
+    p.add_argument("--least", type=positive, default=0.3, help="[m] net displacement to pass")
+    p.add_argument("--workers", type=at_least(1), default=2)
     p.add_argument("--robots", nargs="+", choices=sorted(BUILTIN_ROBOTS),
                    default=sorted(BUILTIN_ROBOTS), metavar="ROBOT",
                    help=f"built-in robots to run (default all: {' '.join(sorted(BUILTIN_ROBOTS))})")

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from cli_args import at_least, positive
 
 from freegait.bench_episode import random_commands
 from freegait.metrics import progress_ratios
@@ -88,32 +89,11 @@ def _row(sim: str, m: dict[str, Any]) -> str:
             f"{m['wall_time_s']:.0f} | {m['peak_mib']:.0f} |")
 
 
-def _positive(text: str) -> float:
-    value = float(text)
-    if not value > 0:  # NaN too
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
-
-
-def _seed(text: str) -> int:
-    value = int(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text}")
-    return value
-
-
-def _count(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
-    return value
-
-
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--minutes", type=_positive, default=10.0, help="simulated minutes")
-    p.add_argument("--seed", type=_seed, default=0)
-    p.add_argument("--workers", type=_count, default=2)
+    p.add_argument("--minutes", type=positive, default=10.0, help="simulated minutes")
+    p.add_argument("--seed", type=at_least(0), default=0)
+    p.add_argument("--workers", type=at_least(1), default=2)
     p.add_argument("--out", help="write each run's outputs (log, plots) to OUT/<sim>")
     return p
 

@@ -17,6 +17,8 @@ import math
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
+from cli_args import at_least, positive
+
 from freegait.run import run_episode
 from freegait.scenario import scenario_from_dict
 
@@ -58,27 +60,13 @@ def _row(radius: float, crab: float, m: dict[str, Any], ok: bool) -> str:
             f"{'yes' if m['stalled'] else 'no'} | {'yes' if ok else 'no'} |")
 
 
-def _positive(text: str) -> float:
-    value = float(text)
-    if not value > 0:  # NaN too
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
-
-
-def _count(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
-    return value
-
-
 def parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--sim", choices=("mujoco", "kinematic"), default="mujoco")
-    p.add_argument("--duration", type=_positive, default=10.0, help="[s] per run")
-    p.add_argument("--workers", type=_count, default=2)
-    p.add_argument("--tracking", type=_positive, default=0.03, help="[m] pass below")
-    p.add_argument("--heading", type=_positive, default=0.05, help="[rad] pass below")
+    p.add_argument("--duration", type=positive, default=10.0, help="[s] per run")
+    p.add_argument("--workers", type=at_least(1), default=2)
+    p.add_argument("--tracking", type=positive, default=0.03, help="[m] pass below")
+    p.add_argument("--heading", type=positive, default=0.05, help="[rad] pass below")
     return p
 
 

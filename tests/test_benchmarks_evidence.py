@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import sys
 from pathlib import Path
 from types import ModuleType
 
@@ -17,6 +18,8 @@ from freegait.command import schedule_from_tables
 from freegait.scenario import scenario_from_dict
 
 BENCHMARKS = Path(__file__).resolve().parent.parent / "benchmarks"
+if str(BENCHMARKS) not in sys.path:  # the scripts import their sibling cli_args
+    sys.path.append(str(BENCHMARKS))
 
 
 def _load(name: str) -> ModuleType:
