@@ -91,7 +91,7 @@ def main() -> None:
     for (r, g), c in sums.items():
         if c["failing"]:
             print(f"failing, {r} on {g} (seed: displacement m, falls): " + ", ".join(
-                f"{s}: {got[(args.sim, r, g, s, args.duration)]['displacement_m']:.2f}"
+                f"{s}: {got[(args.sim, r, g, s, args.duration)]['displacement_m']:.3f}"
                 f"{' fell' if got[(args.sim, r, g, s, args.duration)]['falls'] else ''}"
                 for s in c["failing"]))
     passed = sum(c["passed"] for c in sums.values())
