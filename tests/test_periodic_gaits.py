@@ -96,7 +96,7 @@ def test_periodic_gaits_never_fall_on_flat_ground(robot, gait, extra, command):
     assert moved > 0.03
 
 
-@pytest.mark.parametrize("beta", [0.75, 0.8])
+@pytest.mark.parametrize("beta", [0.75, 0.8, 0.85])
 def test_wave_longitudinal_margin_matches_its_closed_form(beta):
     """On a rectangle, at a constant body speed: S = P/2 + s (4 beta - 3) / (4 beta) - |c|.
 

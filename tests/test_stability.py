@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+from scipy.spatial import ConvexHull
 
 from freegait.stability import convex_hull, polygon_margin, static_margin
 
@@ -13,6 +14,27 @@ def test_hull_drops_interior_and_orders_ccw():
     x, y = hull[:, 0], hull[:, 1]
     area = 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)
     assert area == pytest.approx(1.0)
+
+
+
+def test_feet_in_lines_whose_coordinates_differ_by_rounding_noise_keep_every_corner():
+    """Two rows of feet along y = +-0.23 (a rectangle-footed robot walking straight), y off by
+    1e-15 m: the margin must equal the one from qhull's hull of the same points. Sorting by
+    the noisy coordinate alone dropped a corner in a third of these draws."""
+    rng = np.random.default_rng(0)
+    com = np.array([0.75, 0.0])
+    for _ in range(500):
+        x = 0.75 + rng.uniform(-0.2, 0.2, 5)
+        y = np.array([0.23, 0.23, -0.23, -0.23, -0.23]) + rng.uniform(-1.0, 1.0, 5) * 1e-15
+        feet = np.column_stack([x, y, np.zeros(5)])
+        hull = ConvexHull(feet[:, :2])
+        want = -np.max(hull.equations[:, :2] @ com + hull.equations[:, 2])
+        assert static_margin([*com, 0.1], feet) == pytest.approx(want, abs=1e-9)
+        # The four corners (each row's extremes) are vertices; collinear feet are dropped.
+        corners = {(float(x[i]), float(y[i])) for row in (y > 0, y < 0)
+                   for i in (np.flatnonzero(row)[np.argmin(x[row])],
+                             np.flatnonzero(row)[np.argmax(x[row])])}
+        assert corners <= {tuple(map(float, v)) for v in convex_hull(feet[:, :2])}
 
 
 def test_margin_closed_forms():

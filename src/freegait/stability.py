@@ -25,7 +25,9 @@ Point = Sequence[float]
 
 def _hull_list(points: Sequence[Point]) -> list[Point]:
     """Monotone-chain hull on plain floats (the hot path: a few points, every tick)."""
-    pts: list[Point] = sorted(points)  # type: ignore[type-var]
+    # Sorted by x rounded to 1e-12 m, then y: feet in a line along y whose x differ by
+    # rounding noise must still come in order along the line, or the chain drops a corner.
+    pts: list[Point] = sorted(points, key=lambda p: (round(p[0], 12), p[1]))
     if len(pts) <= 2:
         return pts
 
