@@ -77,14 +77,18 @@ def test_cells_and_formatting():
 
 
 def test_transition_verdict_compares_peaks_and_tracking():
+    # cell() gives every median an interval of +-0.01: 2.0 and 3.0 are apart, 0.010 and
+    # 0.005 overlap.
     cells = [cell({"sim": "mujoco", "controller.gait": g}, 1.0,
                   transition_accel_peak_mps2=peak, transition_tracking_error_m=track)
              for g, peak, track in (("free", 2.0, 0.010), ("tripod_adaptive", 3.0, 0.005),
-                                    ("tripod", 4.0, 0.020))]
+                                    ("tripod", 4.0, 0.040))]
     text = "\n".join(transition_section({"cells": cells}))
-    assert "against tripod_adaptive its peak acceleration is lower (2.00 vs 3.00" in text
-    assert "stays **not** closer to the new path (10.0 vs 5.0 mm)" in text
-    assert "against tripod its peak acceleration is lower (2.00 vs 4.00" in text
+    assert ("against tripod_adaptive, its peak acceleration after a change is lower (2.00 vs "
+            "3.00 m/s^2) and its tracking error after a change no different (intervals "
+            "overlap) (10.0 vs 5.0 mm)") in text
+    assert "against tripod, its peak acceleration after a change is lower (2.00 vs 4.00" in text
+    assert "tracking error after a change lower (10.0 vs 40.0 mm)" in text
 
 
 def test_memory_verdict_uses_the_flat_speed_and_both_goals():
@@ -92,6 +96,7 @@ def test_memory_verdict_uses_the_flat_speed_and_both_goals():
              for m, rate, speed in (("0", 0.9, 0.05), ("32", 0.97, 0.08))]
     text = "\n".join(memory_section({"cells": cells}, {"mujoco": 0.2}))
     assert "keeps 0.40 of its flat-ground speed (0.200 m/s) at success 0.97" in text
+    assert "the speed with the memory is higher than without" in text
     assert "**not** met" in text
     met = "\n".join(memory_section({"cells": cells}, {"mujoco": 0.15}))
     assert "keeps 0.53" in met and "is met." in met
@@ -114,8 +119,9 @@ def test_balance_verdict_counts_commands():
                              ("crab 90 deg", 0.01, 0.05))
              for b, err in (("trajectory", t), ("free", f))]
     text = "\n".join(balance_section({"cells": cells}))
-    assert "for 2 of 3 commands; its largest median error is 30.0 mm" in text
-    assert "trajectory-free balance's 50.0 mm" in text
+    assert ("straight: no different (intervals overlap) (10.0 vs 20.0 mm); arc r=0.5: no "
+            "different (intervals overlap) (30.0 vs 20.0 mm); crab 90 deg: lower (10.0 vs "
+            "50.0 mm)") in text
 
 
 def test_the_study_sweeps_are_valid_sweep_files():

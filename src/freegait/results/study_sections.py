@@ -153,25 +153,40 @@ def transition_section(summary: Summary) -> list[str]:
     ]
 
 
-def _transition_verdict(summary: Summary, sim: str) -> str:
-    def of(gait: str, metric: str) -> float | None:
-        return _value(_find(summary, sim=sim, **{"controller.gait": gait}), metric)
+def _compare(a: Mapping[str, Any] | None, b: Mapping[str, Any] | None, metric: str) -> str:
+    """``lower``, ``higher`` or ``no different`` for the median of ``metric`` in ``a``
+    against ``b``: different only when their bootstrap 95 % intervals do not overlap."""
+    ma, mb = ((c or {}).get("metrics", {}).get(metric) or {} for c in (a, b))
+    if not ma.get("ci95") or not mb.get("ci95"):
+        return "not comparable"
+    (alo, ahi), (blo, bhi) = ma["ci95"], mb["ci95"]
+    if ahi < blo:
+        return "lower"
+    if alo > bhi:
+        return "higher"
+    return "no different (intervals overlap)"
 
-    free_peak = of("free", "transition_accel_peak_mps2")
-    free_track = of("free", "transition_tracking_error_m")
+
+def _transition_verdict(summary: Summary, sim: str) -> str:
+    def at(gait: str) -> Mapping[str, Any] | None:
+        return _find(summary, sim=sim, **{"controller.gait": gait})
+
+    free = at("free")
     parts = []
     for g in TRANSITION_GAITS[1:]:
-        peak, track = of(g, "transition_accel_peak_mps2"), of(g, "transition_tracking_error_m")
-        if None in (free_peak, free_track, peak, track):
+        other = at(g)
+        if free is None or other is None:
             continue
-        assert free_peak is not None and free_track is not None  # for the type checker
-        assert peak is not None and track is not None
-        smoother = "lower" if free_peak < peak else "**not** lower"
-        closer = "closer" if free_track < track else "**not** closer"
-        parts.append(f"against {g} its peak acceleration is {smoother} ({free_peak:.2f} vs "
-                     f"{peak:.2f} m/s^2) and it stays {closer} to the new path "
-                     f"({1000 * free_track:.1f} vs {1000 * track:.1f} mm)")
-    return f"- {SIM_NAMES[sim]}: free gait " + ("; ".join(parts) or "no comparison") + "."
+        peak = [_value(c, "transition_accel_peak_mps2") or 0.0 for c in (free, other)]
+        track = [1000 * (_value(c, "transition_tracking_error_m") or 0.0) for c in (free, other)]
+        parts.append(
+            f"against {g}, its peak acceleration after a change is "
+            f"{_compare(free, other, 'transition_accel_peak_mps2')} ({peak[0]:.2f} vs "
+            f"{peak[1]:.2f} m/s^2) and its tracking error after a change "
+            f"{_compare(free, other, 'transition_tracking_error_m')} ({track[0]:.1f} vs "
+            f"{track[1]:.1f} mm), success {_value(free, 'success_rate'):.2f} vs "
+            f"{_value(other, 'success_rate'):.2f}")
+    return f"- {SIM_NAMES[sim]}: the free gait " + ("; ".join(parts) or "has no comparison") + "."
 
 
 # ---- the foothold memory -------------------------------------------------------------------
@@ -193,8 +208,11 @@ def memory_section(summary: Summary, flat_speed: Mapping[str, float]) -> list[st
         if on is not None and rate is not None:
             share = on / flat_speed[s]
             met = share >= MEMORY_SPEED_GOAL and rate >= SUCCESS_GOAL
+            off = _find(summary, sim=s, **{"controller.hole_memory": "0"})
             verdicts.append(
-                f"- {SIM_NAMES[s]}: with the memory the free gait keeps {share:.2f} of its "
+                f"- {SIM_NAMES[s]}: the speed with the memory is "
+                f"{_compare(c_on, off, 'mean_speed_mps')} than without; "
+                f"with the memory the free gait keeps {share:.2f} of its "
                 f"flat-ground speed ({flat_speed[s]:.3f} m/s) at success {rate:.2f}; the goal "
                 f"({MEMORY_SPEED_GOAL:g} of the speed at success {SUCCESS_GOAL:g}) is "
                 + ("met." if met else "**not** met."))
@@ -248,19 +266,20 @@ def balance_section(summary: Summary) -> list[str]:
 
 
 def _balance_verdict(summary: Summary, sim: str) -> str:
-    pairs = []
+    found = []
     for command in BALANCE_COMMANDS:
-        t, f = (_value(_find(summary, sim=sim, **{"controller.balance": b, "commands": command}),
-                       "tracking_error_max_m") for b in ("trajectory", "free"))
+        t, f = (_find(summary, sim=sim, **{"controller.balance": b, "commands": command})
+                for b in ("trajectory", "free"))
         if t is not None and f is not None:
-            pairs.append((t, f))
-    if not pairs:
+            found.append((command, t, f))
+    if not found:
         return f"- {SIM_NAMES[sim]}: no comparison."
-    kept = sum(1 for t, f in pairs if t <= f)
-    return (f"- {SIM_NAMES[sim]}: trajectory balance tracks at least as closely as "
-            f"trajectory-free balance for {kept} of {len(pairs)} commands; its largest median "
-            f"error is {1000 * max(t for t, _ in pairs):.1f} mm, trajectory-free balance's "
-            f"{1000 * max(f for _, f in pairs):.1f} mm.")
+    said = [f"{command}: {_compare(t, f, 'tracking_error_max_m')} "
+            f"({1000 * (_value(t, 'tracking_error_max_m') or 0.0):.1f} vs "
+            f"{1000 * (_value(f, 'tracking_error_max_m') or 0.0):.1f} mm)"
+            for command, t, f in found]
+    return (f"- {SIM_NAMES[sim]}: trajectory balance's tracking error against "
+            f"trajectory-free balance's: {'; '.join(said)}.")
 
 
 # ---- (d) the delay -------------------------------------------------------------------------
