@@ -18,7 +18,8 @@ def register(sub: Any) -> None:
                    help="terrains per cell of the gait comparison (default 30)")
     p.add_argument("--workers", type=int, default=None, metavar="N",
                    help="parallel episodes (default: all cores)")
-    p.add_argument("--no-mujoco", action="store_true", help="skip the MuJoCo episodes")
+    p.add_argument("--no-mujoco", action="store_true",
+                   help="run the studies on the kinematic simulator only")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.set_defaults(handler=handle)
 
