@@ -46,7 +46,7 @@ def _episode(job: tuple[str, str, str, int, float]) -> dict[str, Any]:
 
 def passes(metrics: dict[str, Any], least: float) -> bool:
     """Walked at least ``least`` [m] net and did not fall."""
-    return metrics["displacement_m"] >= least and metrics["falls"] == 0
+    return bool(metrics["displacement_m"] >= least and metrics["falls"] == 0)
 
 
 def cell_summary(runs: dict[int, dict[str, Any]], least: float) -> dict[str, Any]:

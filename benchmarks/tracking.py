@@ -49,8 +49,8 @@ def _episode(job: tuple[str, float, float, float]) -> dict[str, Any]:
 
 def passes(metrics: dict[str, Any], tracking: float, heading: float) -> bool:
     """Tracking error below ``tracking`` [m] and heading error below ``heading`` [rad]."""
-    return (metrics["tracking_error_max_m"] < tracking
-            and metrics["heading_error_max_rad"] < heading)
+    return bool(metrics["tracking_error_max_m"] < tracking
+                and metrics["heading_error_max_rad"] < heading)
 
 
 def _row(radius: float, crab: float, m: dict[str, Any], ok: bool) -> str:
