@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import tomlkit
 from cli_args import at_least, positive
 
 from freegait.bench_episode import random_commands
@@ -65,7 +66,9 @@ def scenario_dict(sim: str, minutes: float, seed: int) -> dict[str, Any]:
 
 def _episode(job: tuple[str, float, int, str | None]) -> dict[str, Any]:
     sim, minutes, seed, out = job
-    scenario = scenario_from_dict(scenario_dict(sim, minutes, seed))
+    data = scenario_dict(sim, minutes, seed)
+    # With its text, the run's scenario.toml (--out) runs the same episode again.
+    scenario = scenario_from_dict(data, source=tomlkit.dumps(data))
     out_dir = None if out is None else Path(out) / sim
     metrics = run_episode(scenario, progress=False, out_dir=out_dir).metrics
     peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
