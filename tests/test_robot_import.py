@@ -142,6 +142,27 @@ def test_stance_overrides(tmp_path):
     np.testing.assert_allclose(robot.workspaces.radius, 0.03)
 
 
+def test_phantomx_example_stands_as_its_scenario_says():
+    """examples/phantomx.toml's [robot] overrides reach the robot: every reference foot
+    0.14 m under the body and 0.14 m from its mount seen from above, and the rim of its
+    workspace cylinder (top, middle, bottom) reachable through the legs' own IK."""
+    if not PHANTOMX.is_file():
+        pytest.fail(f"test data missing: {PHANTOMX}")
+    from freegait.scenario import load_scenario
+
+    robot = load_scenario(ROOT / "examples/phantomx.toml").build_robot()
+    refs = np.asarray(robot.references_in_body)
+    mounts = np.array([leg.geometry.mount_in_body for leg in robot.legs])
+    np.testing.assert_allclose(refs[:, 2], -0.14, atol=1e-12)
+    np.testing.assert_allclose(np.hypot(*(refs - mounts)[:, :2].T), 0.14, atol=1e-12)
+    ws = robot.workspaces
+    for dz in (-ws.z_below, np.zeros(len(refs)), ws.z_above):
+        for t in np.linspace(0.0, 2 * np.pi, 12, endpoint=False):
+            pts = refs + np.stack([ws.radius * np.cos(t), ws.radius * np.sin(t), dz], axis=-1)
+            _, ok = robot.ik(pts)
+            assert ok.all(), (t, dz)
+
+
 @pytest.mark.parametrize("name", ["hexapod", "octopod", "quadruped"])
 def test_builtin_round_trip_through_urdf(name, tmp_path):
     robot = builtin_robot(name)
