@@ -84,3 +84,12 @@ def test_schedule():
         CommandSchedule.from_pairs([(1.0, DrivingCommand())])
     with pytest.raises(ConfigError):
         CommandSchedule.from_pairs([(0.0, DrivingCommand()), (0.0, DrivingCommand())])
+
+
+def test_spot_turns_of_opposite_directions_are_different_commands():
+    ccw, cw = DrivingCommand(radius=0.0), DrivingCommand(radius=-0.0)
+    assert ccw != cw and ccw == DrivingCommand(radius=0.0)
+    assert hash(ccw) == hash(DrivingCommand(radius=0.0))
+    assert DrivingCommand.from_twist(0.0, 0.0, 0.3) != DrivingCommand.from_twist(0.0, 0.0, -0.3)
+    assert DrivingCommand(radius=math.inf) != DrivingCommand(radius=-math.inf)
+    assert len({ccw, cw, DrivingCommand(radius=0.0)}) == 2

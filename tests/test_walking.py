@@ -209,3 +209,19 @@ def test_rough_terrains_crossed(kind):
     # it must not be dragged against a hole's wall), which costs a third of the distance here
     # (0.40 m in 10 s; 0.65 m without the hold, which falls twice as often in MuJoCo).
     assert m["distance_m"] > (0.35 if kind == "stepping_stones" else 1.5)
+
+
+def test_a_spot_turn_reversed_turns_back():
+    """Counter-clockwise, then clockwise (radius -0.0): the second command is planned anew."""
+    result = run('''
+[[commands]]
+t = 0.0
+radius = 0.0
+[[commands]]
+t = 3.0
+radius = -0.0
+''', duration=6.0)
+    yaw = np.unwrap(result.log.body_rpy[:, 2])
+    half = int(np.searchsorted(result.log.time, 3.0))
+    assert yaw[half] - yaw[0] > 0.3
+    assert yaw[-1] - yaw[half] < -0.3

@@ -50,6 +50,19 @@ class DrivingCommand:
         for name in _CAP_KEYS:
             v.real(getattr(self, name), name, lo=0, finite=False)
 
+    def _key(self) -> tuple[float, ...]:
+        # The sign of a zero radius is the spot turn's direction, which == on floats ignores.
+        return (self.radius, math.copysign(1.0, self.radius), self.crab, self.max_speed,
+                self.max_yaw_rate)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, DrivingCommand):
+            return NotImplemented
+        return self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
+
     @classmethod
     def from_twist(cls, vx: float, vy: float, wz: float) -> DrivingCommand:
         """The command for a body twist: ``vx, vy`` [m/s] in the body frame, ``wz`` [rad/s].
