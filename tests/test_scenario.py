@@ -15,7 +15,13 @@ from freegait.command import DrivingCommand
 from freegait.controller.config import ControllerConfig
 from freegait.errors import ConfigError, ScenarioError
 from freegait.robot import builtin_robot
-from freegait.scenario import Scenario, demo_scenario, demo_scenario_text, load_scenario
+from freegait.scenario import (
+    Scenario,
+    demo_scenario,
+    demo_scenario_text,
+    load_scenario,
+    scenario_from_dict,
+)
 from freegait.sim.mujoco_options import MujocoOptions
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -357,3 +363,18 @@ def test_crab_in_degrees_equals_crab_in_radians() -> None:
     assert DrivingCommand(crab=2 * math.pi).crab == 2 * math.pi
     with pytest.raises(ConfigError, match="crab"):
         DrivingCommand(crab=7.0)
+
+
+def test_a_scenario_built_from_a_dict_has_toml_text_that_builds_it_again():
+    data = {
+        "duration": 3.0,
+        "sim": "kinematic",
+        "commands": [{"t": 0.0, "radius": float("inf")}, {"t": 1.0, "radius": -0.0}],
+        "terrain": {"kind": "forbidden_cells", "density": 0.2, "base": {"kind": "rough"}},
+        "controller": {"gait": "tripod_adaptive"},
+    }
+    built = scenario_from_dict(data)
+    again = load_scenario(built.source)
+    assert again.schedule == built.schedule  # the clockwise spot turn's -0.0 survives
+    assert again.terrain_params == built.terrain_params
+    assert again.controller == built.controller and again.duration == 3.0

@@ -250,6 +250,17 @@ def _robot_model(f: v.Fields) -> str:
     return model
 
 
+def _toml_text(data: Mapping[str, Any]) -> str:
+    """TOML text of parsed scenario data, so that a scenario built from a dict (a sweep's
+    episode, a study) still writes a ``scenario.toml`` that runs again."""
+    import tomlkit
+
+    try:
+        return tomlkit.dumps(dict(data))
+    except (TypeError, ValueError):
+        return ""
+
+
 def scenario_from_dict(
     data: Mapping[str, Any], source: str = "", source_path: str | Path | None = None
 ) -> Scenario:
@@ -275,7 +286,7 @@ def scenario_from_dict(
         mujoco=MujocoOptions.from_table(top.get("mujoco", {})),
         initial=_parse_initial(initial),
         initial_seed=initial.integer("seed", seed, lo=0),
-        source=source,
+        source=source or _toml_text(data),
         source_path=str(path) if path is not None else None,
     )
     scenario.validate()
