@@ -25,10 +25,14 @@ from freegait.errors import ConfigError, SimulationError
 from freegait.geometry import matrix_to_rpy
 from freegait.interface import Action, GroundTruth, Sensors
 from freegait.robot.model import RobotModel
+from freegait.sim.fall_latch import FallLatch
 from freegait.sim.ground_ceiling import GroundCeiling
 from freegait.sim.mujoco_model import TERRAIN_GEOM, TORSO, PhysicsParams, build_model
 from freegait.sim.mujoco_options import MujocoOptions
 from freegait.stability import static_margin
+
+#: A fall ends once the fall test has been false this long [s] (:mod:`freegait.sim.fall_latch`).
+FALL_CLEAR_S = 0.5
 
 Array = NDArray[np.float64]
 
@@ -140,6 +144,8 @@ class MujocoSimulator:
         self._loaded_at = np.full(self.robot.n_legs, -math.inf)
         self._note_loads()
         self._action = None
+        self._fall = FallLatch(FALL_CLEAR_S)
+        self._fallen = self._fall.update(self.fallen(), 0.0)
         self._reset_done = True
 
     def observe(self) -> Sensors:
@@ -183,6 +189,7 @@ class MujocoSimulator:
         if not np.all(np.isfinite(d.qpos)):
             raise SimulationError(f"MuJoCo state diverged at t = {d.time:.3f} s")
         self._note_loads()
+        self._fallen = self._fall.update(self.fallen(), self.dt)
 
     def truth(self) -> GroundTruth:
         """Ground truth of the current state."""
@@ -209,7 +216,7 @@ class MujocoSimulator:
             contact=contact,
             com_in_world=com,
             stability_margin=float(margin),
-            fallen=self.fallen(),
+            fallen=self._fallen,
             workspace_violation=violation,
         )
 
