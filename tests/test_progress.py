@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from freegait.command import CommandSchedule, DrivingCommand
-from freegait.metrics import compute_metrics, progress_ratios, success
+from freegait.log import event_array
+from freegait.metrics import compute_metrics, longest_swing_s, progress_ratios, success
 from freegait.progress import (
     DISTANCE_STEP_M,
     STALL_PROGRESS_M,
@@ -241,6 +242,15 @@ def test_longest_swing_catches_and_aborts() -> None:
     m = compute_metrics(log, STRAIGHT)
     assert m["longest_swing_s"] == pytest.approx(2.55)
     assert (m["catches"], m["swing_aborts"]) == (4, 1)
+    # With lift and touch-down events, back-to-back swings (a touch-down and the next lift
+    # at the same time) are two swings, not one long one; a swing open at the end counts
+    # to the log's end.
+    log.events = event_array([(0.10, 1, "lift"), (0.50, 1, "touchdown"), (0.50, 1, "lift"),
+                              (1.10, 1, "return"), (2.00, 3, "lift"), (2.30, 3, "touchdown"),
+                              (2.50, 0, "lift")])
+    assert longest_swing_s(log) == pytest.approx(0.6)
+    log.events = event_array([(0.10, 1, "lift"), (0.50, 1, "touchdown"), (2.20, 0, "lift")])
+    assert longest_swing_s(log) == pytest.approx(log.time[-1] - 2.20)
 
 
 @pytest.mark.parametrize(

@@ -192,8 +192,23 @@ def _last(values: Any) -> int | None:
 
 
 def longest_swing_s(log: EpisodeLog) -> float:
-    """Longest time [s] any leg spent out of support: from ``phase`` (non-zero) when
-    logged, else from ``stance`` (False)."""
+    """Longest swing [s]: from a ``lift`` event to the leg's next ``touchdown`` or
+    ``return`` (or the log's end) when the log has lift events, so that a touch-down and the
+    next lift in the same tick stay two swings; else the longest time a leg spent out of
+    support, from ``phase`` (non-zero) when logged, else from ``stance`` (False)."""
+    events = log.events
+    lifts = events[events["kind"] == "lift"] if len(events) else events
+    if len(lifts):
+        ends = events[np.isin(events["kind"], ("touchdown", "return"))]
+        last = float(log.time[-1]) if log.n_ticks else 0.0
+        longest = 0.0
+        for leg in np.unique(lifts["leg"]):
+            landed = np.sort(ends["time"][ends["leg"] == leg])
+            for start in lifts["time"][lifts["leg"] == leg]:
+                k = int(np.searchsorted(landed, start, side="right"))
+                end = float(landed[k]) if k < len(landed) else last
+                longest = max(longest, end - float(start))
+        return longest
     swinging = np.asarray(log.phase) != 0 if log.phase is not None else ~np.asarray(log.stance)
     if swinging.size == 0:
         return 0.0
