@@ -35,3 +35,21 @@ def test_choose_lifts_respects_stability_and_order():
     # Most lagging first; each accepted lift shrinks the support the next is checked on.
     assert lifted == [0, 2]
     assert [int(c.sum()) for c in calls] == [5, 4, 3]
+
+
+def test_lags_a_settle_apart_are_a_tie_taken_in_ring_order():
+    """Six legs in a ring, lags differing by hundredths of a millimetre (a physics settle):
+    the legs lift as a tripod (ring positions 0, 2, 4), not as the two most-lagging
+    opposite legs that would leave every other leg next to a swing."""
+    from freegait.controller.gait import choose_lifts
+
+    lags = np.array([1.1e-5, 0.0, 5e-6, 1.1e-5, 5e-6, 0.0])
+    neighbours = np.array([[5, 1], [0, 2], [1, 3], [2, 4], [3, 5], [4, 0]])
+    lifted = choose_lifts(np.ones(6, bool), lags, np.ones(6, bool), lambda s: 1.0, 0.0,
+                          neighbours)
+    assert sorted(lifted) == [0, 2, 4]
+    # Lags a few millimetres apart still go most-lagging first.
+    lags = np.array([0.0, 0.0, 0.0, 0.02, 0.0, 0.0])
+    lifted = choose_lifts(np.ones(6, bool), lags, np.ones(6, bool), lambda s: 1.0, 0.0,
+                          neighbours)
+    assert lifted[0] == 3

@@ -35,6 +35,10 @@ def neighbour_winners(
     return winners
 
 
+#: Lags [m] closer than this are equal when choosing which legs lift first.
+LAG_TIE_M = 1e-3
+
+
 def choose_lifts(
     candidates: NDArray[np.bool_],
     lags: Array,
@@ -51,7 +55,10 @@ def choose_lifts(
     """
     support = stance.copy()
     lifted: list[int] = []
-    for i in sorted(np.flatnonzero(candidates), key=lambda k: -lags[k]):
+    # Lags within LAG_TIE_M are a tie, taken in ring order: a settle of hundredths of a
+    # millimetre must not pick two opposite legs first and leave the robot walking in pairs.
+    order = sorted(np.flatnonzero(candidates), key=lambda k: (-round(lags[k] / LAG_TIE_M), k))
+    for i in order:
         if neighbours is not None and not support[neighbours[i]].all():
             continue
         trial = support.copy()
