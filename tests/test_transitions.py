@@ -13,7 +13,6 @@ from freegait.transitions import (
     ACCEL_WINDOW_S,
     alternating_share,
     body_acceleration,
-    change_ticks,
 )
 from test_metrics import DT, make_log
 
@@ -33,11 +32,6 @@ def test_acceleration_of_a_parabola_and_a_circle_is_exact() -> None:
     want = r * (2 - 2 * math.cos(w * h)) / h**2
     assert np.allclose(body_acceleration(circle, DT)[k:-k], want, rtol=1e-9)
     assert want == pytest.approx(r * w * w, rel=1e-3)
-
-
-def test_change_ticks_never_include_the_first() -> None:
-    assert change_ticks(np.array([0, 0, 1, 1, 1, 2])).tolist() == [2, 5]
-    assert change_ticks(np.array([3, 3, 3])).tolist() == []
 
 
 def test_alternating_share_counts_exact_halves_only() -> None:

@@ -144,6 +144,14 @@ class EpisodeLog:
     def n_ticks(self) -> int:
         return len(self.time)
 
+    def swinging(self) -> NDArray[np.bool_]:
+        """(T, n) legs out of support: from ``phase`` (non-zero) when logged, else from
+        ``stance`` (False)."""
+        if self.phase is not None:
+            out: NDArray[np.bool_] = np.asarray(self.phase) != 0
+            return out
+        return ~np.asarray(self.stance, dtype=bool)
+
     def save(self, path: str | Path) -> None:
         """Write the log as a compressed ``.npz`` (metadata as JSON inside)."""
         arrays = {name: getattr(self, name) for name in _ARRAYS}

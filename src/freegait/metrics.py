@@ -153,14 +153,16 @@ def _advance(seg: SegmentPath, xy: Array, command: DrivingCommand) -> float:
     return 0.0
 
 
-def segments(log: EpisodeLog, schedule: CommandSchedule) -> list[dict[str, Any]]:
-    """Per command segment: what it asked for and what the body achieved (README, Metrics)."""
+def segments(log: EpisodeLog, schedule: CommandSchedule,
+             paths: list[SegmentPath]) -> list[dict[str, Any]]:
+    """Per command segment (``paths``, of :func:`segment_paths`): what it asked for and what
+    the body achieved (README, Metrics)."""
     length = characteristic_length_of(log)
     speed = float(log.meta.get("speed", math.inf))
     dt = _dt(log)
     xy, yaw = log.body_xyz[:, :2], log.body_rpy[:, 2]
     out = []
-    for seg in segment_paths(log, schedule):
+    for seg in paths:
         cmd = schedule.commands[seg.index]
         pts = xy[seg.first : seg.last + 1]
         turned = np.unwrap(np.r_[seg.start_yaw, yaw[seg.first : seg.last + 1]])
@@ -209,7 +211,7 @@ def longest_swing_s(log: EpisodeLog) -> float:
                 end = float(landed[k]) if k < len(landed) else last
                 longest = max(longest, end - float(start))
         return longest
-    swinging = np.asarray(log.phase) != 0 if log.phase is not None else ~np.asarray(log.stance)
+    swinging = log.swinging()
     if swinging.size == 0:
         return 0.0
     return float(max(longest_run(swinging[:, leg]) for leg in range(swinging.shape[1]))
@@ -224,11 +226,12 @@ def _tripod_speed(log: EpisodeLog) -> float | None:
     return float(stroke) / float(swing_time)
 
 
-def tracking_errors(log: EpisodeLog, schedule: CommandSchedule) -> tuple[float, float]:
-    """Largest distance [m] from the commanded paths, and largest heading error [rad]."""
+def tracking_errors(log: EpisodeLog, paths: list[SegmentPath]) -> tuple[float, float]:
+    """Largest distance [m] from the commanded ``paths`` (of :func:`segment_paths`), and
+    largest heading error [rad]."""
     xy, yaw = log.body_xyz[:, :2], log.body_rpy[:, 2]
     tracking, heading_err = 0.0, 0.0
-    for seg in segment_paths(log, schedule):
+    for seg in paths:
         pts = xy[seg.first : seg.last + 1]
         tracking = max(tracking, float(np.max(seg.distance(pts))))
         ref_heading = seg.heading(pts)
@@ -251,14 +254,15 @@ def compute_metrics(
         schedule: the commands the log's ``command_index`` refers to.
         terrain: the terrain, if known; adds ``terrain_kind``.
     """
+    paths = segment_paths(log, schedule)
     found: dict[str, Any] = {
-        **_motion_metrics(log, schedule),
+        **_motion_metrics(log, paths),
         **_margin_metrics(log, schedule),
         **_counter_metrics(log),
         **stall_metrics(log, schedule),
         "commands": len(schedule.commands),
-        "segments": segments(log, schedule),
-        **transition_metrics(log, schedule, _dt(log)),
+        "segments": segments(log, schedule, paths),
+        **transition_metrics(log, paths, _dt(log)),
     }
     found.update(_speed_metrics(found["mean_speed_mps"], _tripod_speed(log)))
     metrics = {key: found[key] for key in METRIC_KEYS}
@@ -267,14 +271,14 @@ def compute_metrics(
     return metrics
 
 
-def _motion_metrics(log: EpisodeLog, schedule: CommandSchedule) -> dict[str, Any]:
+def _motion_metrics(log: EpisodeLog, paths: list[SegmentPath]) -> dict[str, Any]:
     """Time, distance, displacement, speed, yaw change and tracking errors."""
     n = log.n_ticks
     dt = log.meta.get("control_dt")
     sim_time = float(n * dt) if dt is not None else float(log.time[-1] if n else 0.0)
     samples = _samples(log)
     distance = resampled_length(samples.xy)
-    tracking, heading_err = tracking_errors(log, schedule)
+    tracking, heading_err = tracking_errors(log, paths)
     return {
         "sim_time_s": sim_time,
         "wall_time_s": float(log.meta.get("wall_time_s", 0.0)),

@@ -4,7 +4,7 @@ The body's horizontal acceleration [m/s^2] is the second central difference of i
 position over :data:`ACCEL_WINDOW_S` on either side,
 ``a(t) = (p(t + w) - 2 p(t) + p(t - w)) / w^2``: exact for a parabola, and blind to the
 millimetre jitter of a foot's touch-down that a one-tick difference would amplify. Around
-each command change at ``t_c`` (the tick at which the command index changes), the window
+each command change at ``t_c`` (the first tick of a command segment after the first), the window
 ``[t_c, t_c + TRANSITION_WINDOW_S]`` gives the peak acceleration and the largest distance
 from the new segment's commanded path. The steady reference is the 95th percentile of the
 acceleration over the whole episode after its first second.
@@ -22,9 +22,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from freegait.command import CommandSchedule
 from freegait.log import EpisodeLog
-from freegait.paths import segment_paths
+from freegait.paths import SegmentPath
 
 Array = NDArray[np.float64]
 
@@ -57,12 +56,6 @@ def body_acceleration(xy: Array, dt: float, window: float = ACCEL_WINDOW_S) -> A
     return out
 
 
-def change_ticks(command_index: NDArray[np.int64]) -> NDArray[np.int64]:
-    """Ticks at which the command in force changes (never tick 0)."""
-    idx = np.asarray(command_index)
-    return np.flatnonzero(idx[1:] != idx[:-1]) + 1
-
-
 def alternating_share(swinging: NDArray[np.bool_]) -> float | None:
     """Share of the rows of ``swinging`` (T, n legs in ring order) with any leg in the air
     whose legs in the air are exactly the even or exactly the odd ring positions; None when
@@ -79,38 +72,30 @@ def alternating_share(swinging: NDArray[np.bool_]) -> float | None:
     return float(np.count_nonzero(half & airborne) / np.count_nonzero(airborne))
 
 
-def _swinging(log: EpisodeLog) -> NDArray[np.bool_]:
-    if log.phase is not None:
-        swinging: NDArray[np.bool_] = np.asarray(log.phase) != 0
-        return swinging
-    return ~np.asarray(log.stance, dtype=bool)
-
-
-def transition_metrics(log: EpisodeLog, schedule: CommandSchedule, dt: float) -> dict[str, Any]:
-    """The metrics of :data:`TRANSITION_KEYS` (None where the episode has no such window)."""
+def transition_metrics(log: EpisodeLog, paths: list[SegmentPath], dt: float) -> dict[str, Any]:
+    """The metrics of :data:`TRANSITION_KEYS` (None where the episode has no such window);
+    ``paths`` are the log's command segments (:func:`freegait.paths.segment_paths`), each
+    after the first starting at a command change."""
     n = log.n_ticks
     accel = body_acceleration(log.body_xyz[:, :2], dt) if n else np.zeros(0)
     warm = min(n, round(PATTERN_WARMUP_S / dt))
     steady = accel[warm:]
     steady = steady[np.isfinite(steady)]
     span = max(1, round(TRANSITION_WINDOW_S / dt))
-    paths = {p.first: p for p in segment_paths(log, schedule)} if n else {}
     peak: float | None = None
     tracking: float | None = None
-    for tick in change_ticks(log.command_index):
-        window = slice(int(tick), min(n, int(tick) + span + 1))
+    for path in paths[1:]:
+        window = slice(path.first, min(n, path.first + span + 1))
         a = accel[window]
         a = a[np.isfinite(a)]
         if a.size:
             peak = max(peak or 0.0, float(np.max(a)))
-        path = paths.get(int(tick))
-        if path is not None:
-            stop = min(window.stop, path.last + 1)
-            err = float(np.max(path.distance(log.body_xyz[int(tick) : stop, :2])))
-            tracking = max(tracking or 0.0, err)
+        stop = min(window.stop, path.last + 1)
+        err = float(np.max(path.distance(log.body_xyz[path.first : stop, :2])))
+        tracking = max(tracking or 0.0, err)
     return {
         "transition_accel_peak_mps2": peak,
         "steady_accel_p95_mps2": float(np.percentile(steady, 95)) if steady.size else None,
         "transition_tracking_error_m": tracking,
-        "tripod_share": alternating_share(_swinging(log)[warm:]) if n else None,
+        "tripod_share": alternating_share(log.swinging()[warm:]) if n else None,
     }
