@@ -195,23 +195,20 @@ def memory_section(summary: Summary, flat_speed: Mapping[str, float]) -> list[st
     [m/s] per simulator, the same walk on flat ground."""
     rows, verdicts = [], []
     for s in _sims(summary):
-        speeds = {}
+        cells = {m: _find(summary, sim=s, **{"controller.hole_memory": m}) for m in ("0", "32")}
         for memory, label in (("0", "off"), ("32", "on (32 spots)")):
-            c = _find(summary, sim=s, **{"controller.hole_memory": memory})
+            c = cells[memory]
             speed = _value(c, "mean_speed_mps")
-            speeds[memory] = speed
             of_flat = f"{speed / flat_speed[s]:.2f}" if speed is not None else "-"
             rows.append([SIM_NAMES[s], label, _rate_of(c), _med(c, "mean_speed_mps"), of_flat])
-        on = speeds["32"]
-        c_on = _find(summary, sim=s, **{"controller.hole_memory": "32"})
-        rate = _value(c_on, "success_rate")
-        if on is not None and rate is not None:
-            share = on / flat_speed[s]
+        on, off = cells["32"], cells["0"]
+        speed_on, rate = _value(on, "mean_speed_mps"), _value(on, "success_rate")
+        if speed_on is not None and rate is not None:
+            share = speed_on / flat_speed[s]
             met = share >= MEMORY_SPEED_GOAL and rate >= SUCCESS_GOAL
-            off = _find(summary, sim=s, **{"controller.hole_memory": "0"})
             verdicts.append(
                 f"- {SIM_NAMES[s]}: the speed with the memory is "
-                f"{_compare(c_on, off, 'mean_speed_mps')} than without; "
+                f"{_compare(on, off, 'mean_speed_mps')} than without; "
                 f"with the memory the free gait keeps {share:.2f} of its "
                 f"flat-ground speed ({flat_speed[s]:.3f} m/s) at success {rate:.2f}; the goal "
                 f"({MEMORY_SPEED_GOAL:g} of the speed at success {SUCCESS_GOAL:g}) is "
