@@ -10,13 +10,14 @@ import numpy as np
 
 from freegait.command import DrivingCommand
 from freegait.controller import ControllerConfig, FreeGaitController, Observation, Sensors
+from freegait.controller.controller import gravity_in_body
 from freegait.controller.deadlock import DeadlockMonitor, Recovery
 from freegait.controller.footholds import FootholdSearch
 from freegait.controller.legs import Legs
 from freegait.controller.odometry import Odometry
 from freegait.controller.reflexes import CatchReflex, LostFootholdReflex
 from freegait.controller.sensing import ContactFilter
-from freegait.controller.swing import SwingPhase
+from freegait.controller.swing import SwingPhase, climb_z
 from freegait.geometry import rot_z
 from freegait.robot import builtin_robot
 
@@ -354,3 +355,54 @@ def test_the_unloading_sway_heads_for_the_feet_trusted_to_bear() -> None:
     trusted = all_but_lifting & (np.arange(ROBOT.n_legs) != unfelt)
     np.testing.assert_allclose(judged[:2], feet_shift_to(trusted), atol=1e-12)
     assert not np.allclose(every, judged)
+
+
+def test_climb_height_clears_the_neighbours_footholds_along_gravity() -> None:
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        roll, pitch = rng.uniform(-0.4, 0.4, 2)
+        up = -gravity_in_body(roll, pitch)
+        ground = rng.uniform(-0.15, -0.05, (2, 3))
+        points = rng.uniform(-0.3, 0.3, (2, 2))
+        z = climb_z(points, ground, up, CFG.step_height)
+        need = float(np.max(ground @ up)) + CFG.step_height
+        heights = [float(np.append(p, z) @ up) for p in points]
+        # Every point clears the highest foothold by the step height; the binding one exactly.
+        assert min(heights) >= need - 1e-12
+        assert np.isclose(min(heights), need)
+    level = climb_z(np.zeros((1, 2)), np.array([[0.1, 0.0, -0.1]]), np.array([0, 0, 1.0]), 0.03)
+    assert np.isclose(level, -0.07)
+    assert climb_z(np.zeros((1, 2)), np.empty((0, 3)), np.array([0, 0, 1.0]), 0.03) == -np.inf
+
+
+def test_a_restep_is_never_sent_back_to_the_foothold_it_lost() -> None:
+    search = _search()
+    swing = _swing(search)
+    search.forget_foothold(0, swing)
+    assert not swing.liftoff_bears
+    for _ in range(3 * CFG.swing_budget_refusals):
+        swing.foot[:2] = swing.target[:2]
+        search.refuse(0, swing, swing.foot)
+        assert not swing.aborting and len(swing.candidates)
+        # Never the lost spot, never a refused one.
+        assert np.hypot(*(swing.target[:2] - swing.liftoff[:2])) > CFG.hole_clearance
+    assert search.aborts == 0
+    assert not search.abort(0, swing)
+
+
+def test_a_refused_liftoff_point_renews_the_search_once() -> None:
+    search = _search()
+    swing = _swing(search)
+    for _ in range(CFG.swing_budget_refusals):
+        swing.foot[:2] = swing.target[:2]
+        search.refuse(0, swing, swing.foot)
+    assert swing.aborting and search.aborts == 1
+    swing.foot[:2] = swing.liftoff[:2]  # back at the lift-off point: refused too
+    search.refuse(0, swing, swing.foot)
+    assert not swing.aborting and not swing.liftoff_bears and swing.retries == 0
+    for _ in range(2 * CFG.swing_budget_refusals):
+        swing.foot[:2] = swing.target[:2]
+        search.refuse(0, swing, swing.foot)
+    # Nothing to go back to: it searched on, with no second abort and no renewed budget.
+    assert search.aborts == 1 and not swing.aborting
+    assert swing.retries == 2 * CFG.swing_budget_refusals

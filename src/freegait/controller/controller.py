@@ -32,7 +32,7 @@ from freegait.controller.plan import CommandPlan, stroke_for
 from freegait.controller.reflexes import MIN_SUPPORT, CatchReflex, LostFootholdReflex
 from freegait.controller.sensing import ContactFilter
 from freegait.controller.step_rule import FreeStepRule, lags_and_distances, step_threshold
-from freegait.controller.swing import SwingLimits, SwingPhase, advance
+from freegait.controller.swing import Swing, SwingLimits, SwingPhase, advance, climb_z
 from freegait.geometry import rot_x, rot_y, transform_points
 from freegait.interface import Action, Observation, Sensors
 from freegait.robot.model import RobotModel
@@ -156,6 +156,7 @@ class FreeGaitController:
         self._plan: CommandPlan | None = None
         self._time: float | None = None
         self._steps = 0
+        self._gravity = _DOWN.copy()
         self.reset(None)
 
     # ---- public API ---------------------------------------------------------------------
@@ -212,6 +213,7 @@ class FreeGaitController:
         legs = self._legs
         sensors = obs.sensors
         gravity = gravity_in_body(sensors.roll, sensors.pitch)
+        self._gravity = gravity
         contact = self._contacts.update(t, obs.contact)
         touched = self._touchdowns(obs)
         com = self._com()
@@ -328,14 +330,23 @@ class FreeGaitController:
         """A supporting leg lost its foothold: it steps again, and the spot it lost is a
         felt hole (not a foothold to come back to)."""
         self._lift(leg)
-        self._footholds.forget_foothold(leg, self._legs.swings[leg])
+        swing = self._legs.swings[leg]
+        self._footholds.forget_foothold(leg, swing, self._clear_z(leg, swing))
         self._event(leg, "restep")
 
     def _abort(self, leg: int) -> None:
-        swing = self._legs.swings[leg]
-        if not swing.aborting:
-            self._footholds.abort(leg, swing)
+        if self._footholds.abort(leg, self._legs.swings[leg]):
             self._event(leg, "abort")
+
+    def _clear_z(self, leg: int, swing: Swing) -> float:
+        """Body-frame height [m] a foot climbing out of a hole must reach (:func:`climb_z`),
+        over the footholds of its supporting ring neighbours (else of the bearing feet)."""
+        legs = self._legs
+        near = [int(k) for k in self.robot.neighbours[leg] if legs.stance[k]]
+        if not near:
+            near = [int(k) for k in np.flatnonzero(legs.bearing)]
+        points = np.stack([swing.foot[:2], swing.target[:2]])
+        return climb_z(points, legs.feet[near], -self._gravity, self.config.step_height)
 
     def _recover(self, t: float, plan: CommandPlan) -> None:
         """Swings over budget are aborted; a deadlock by progress gets its recovery."""
@@ -374,6 +385,6 @@ class FreeGaitController:
         for leg, swing in list(legs.swings.items()):
             swing.move_with_body(transform)
             if advance(swing, leg, dt, self._limits):
-                self._footholds.refuse(leg, swing, sensed_feet[leg])
+                self._footholds.refuse(leg, swing, sensed_feet[leg], self._clear_z(leg, swing))
                 self._event(leg, "refusal")
             legs.feet[leg] = swing.foot

@@ -6,7 +6,15 @@ odometry frame, and the next candidate of a ring pattern around the AEP is tried
 first; no candidate within ``hole_clearance`` of a refused spot is tried again, and those
 farther than twice that are tried first. Every swing
 ends: when no candidate is left or the swing's budget (time, refusals) runs out, it is
-aborted and the foot goes back to its lift-off point, the one foothold known to bear.
+aborted and the foot goes back to its lift-off point, the one foothold known to bear. A
+swing whose lift-off point does not bear (a re-step of a lost foothold, or a lift-off point
+the ground refused on the way back) has nothing to go back to: it is never aborted and
+searches on, its budget renewed once, until it lands; the deadlock recovery moves the body
+meanwhile.
+
+Out of a hole the foot climbs to ``clear_z``, which the controller computes from gravity and
+the neighbours' footholds: with the body tilted toward the hole, a height fixed in the body
+frame can stay below the hole's rim (docs/controller.md).
 """
 
 from __future__ import annotations
@@ -137,60 +145,84 @@ class FootholdSearch:
         cfg = self._config
         return swing.age >= cfg.swing_budget_time or swing.retries >= cfg.swing_budget_refusals
 
-    def abort(self, leg: int, swing: Swing) -> None:
-        """Give up the search: the foot returns to its lift-off point and lands there."""
-        if swing.aborting:
-            return
+    def abort(self, leg: int, swing: Swing) -> bool:
+        """Give up the search: the foot returns to its lift-off point and lands there.
+
+        Returns whether the swing was aborted now: not when it already was, nor when its
+        lift-off point does not bear (it searches on).
+        """
+        if swing.aborting or not swing.liftoff_bears:
+            return False
         self.aborts += 1
         swing.aborting = True
         swing.candidates = np.empty((0, 3))
         if swing.phase is SwingPhase.LOWER:
             swing.restart(retry=True)
+        return True
 
-    def refuse(self, leg: int, swing: Swing, sensed_foot: Array) -> None:
+    def refuse(
+        self, leg: int, swing: Swing, sensed_foot: Array, clear_z: float | None = None
+    ) -> None:
         """No ground under the foot: remember the spot and try the next foothold.
 
         The spot is where the foot was sensed (``sensed_foot``, body frame [m]), not where it
         was sent: a foot held back by a hole's wall must not mark the solid ground it was
-        sent to as refused.
+        sent to as refused. ``clear_z`` [m] (body frame) is the height that clears the
+        ground around the hole; the foot climbs at least that high before it moves on.
         """
         self.retries += 1
         swing.retries += 1
         self._remember_refused(swing, sensed_foot)
         if swing.aborting:
-            # Even the lift-off point was refused (the ground changed): search anew, with
-            # what this swing has learnt, and a fresh budget.
+            swing.refused_xy.insert(0, swing.refused_xy.pop())  # the lost lift-off spot first
+            # Even the lift-off point was refused (the ground changed): nothing is known to
+            # bear, so search anew with what this swing has learnt and a fresh budget (once:
+            # such a swing is never aborted again).
             swing.aborting = False
+            swing.liftoff_bears = False
             swing.retries = 0
             swing.age = 0.0
+        swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
+        if not len(swing.candidates) and not swing.liftoff_bears:
+            # Every candidate is near a refused spot: keep only the newest and the lost
+            # lift-off spot, and search again.
+            lost = swing.refused_xy[0]
+            swing.refused_xy = [lost, swing.refused_xy[-1]][: len(swing.refused_xy)]
             swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
-            if not len(swing.candidates):
-                swing.refused_xy = swing.refused_xy[-1:]
-                swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
-        else:
-            swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
-            if not len(swing.candidates) or self.over_budget(swing):
-                self.abort(leg, swing)
-        # Out of a hole, the foot rises a whole step height over the surrounding ground (at
-        # about the reference height) before it moves to the next candidate.
-        swing.apex_z = min(
-            max(swing.liftoff[2], self._refs[leg, 2]) + RETRY_LIFT_SHARE * self._config.step_height,
-            self._top_z[leg],
-        )
+        if not len(swing.candidates) or self.over_budget(swing):
+            self.abort(leg, swing)
+        self._climb(leg, swing, clear_z)
         swing.restart(retry=True)
 
-    def forget_foothold(self, leg: int, swing: Swing) -> None:
+    def _climb(self, leg: int, swing: Swing, clear_z: float | None) -> None:
+        """Out of a hole, the foot rises a whole step height over the surrounding ground
+        (at about the reference height, or ``clear_z`` when higher) before it moves on."""
+        nominal = (
+            max(swing.liftoff[2], self._refs[leg, 2]) + RETRY_LIFT_SHARE * self._config.step_height
+        )
+        if clear_z is not None:
+            nominal = max(nominal, clear_z)
+        swing.apex_z = min(nominal, self._top_z[leg])
+
+    def forget_foothold(self, leg: int, swing: Swing, clear_z: float | None = None) -> None:
         """The swing starts from a foothold that was lost: its lift-off spot is refused
-        for this swing and remembered as a felt hole."""
+        for this swing and remembered as a felt hole, and it does not bear; the foot climbs
+        out as from a refused spot (``clear_z``, see :meth:`refuse`)."""
         self._remember_refused(swing, swing.liftoff)
+        swing.refused_xy.insert(0, swing.refused_xy.pop())  # the lost lift-off spot first
+        swing.liftoff_bears = False
         swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
+        self._climb(leg, swing, clear_z)
 
     def _remember_refused(self, swing: Swing, point_in_body: Array) -> None:
         """Add the ground spot under ``point_in_body`` [m] to the swing's refused spots and
         to the felt holes, in the odometry frame."""
         spot = self._odometry.body_to_odometry_xy(np.asarray(point_in_body)[None, :2])[0]
         swing.refused_xy.append((float(spot[0]), float(spot[1])))
-        del swing.refused_xy[:-MAX_REFUSED]
+        excess = len(swing.refused_xy) - MAX_REFUSED
+        if excess > 0:
+            kept = 0 if swing.liftoff_bears else 1  # a lost lift-off spot stays refused
+            del swing.refused_xy[kept : kept + excess]
         if self._config.hole_memory:
             self.felt_holes.append(swing.refused_xy[-1])
 

@@ -26,6 +26,26 @@ Array = NDArray[np.float64]
 HOLE_DEPTH_M = 0.01
 
 
+#: Below this vertical component of "up" in the body frame the body is too far over for a
+#: climb height along gravity to mean anything.
+UPRIGHT_MIN = 0.5
+
+
+def climb_z(points_xy: Array, ground_feet: Array, up: Array, step_height: float) -> float:
+    """Body-frame height [m] at which a foot over every point of ``points_xy`` (k, 2) [m]
+    stands ``step_height`` [m] above the highest of ``ground_feet`` (m, 3) [m], heights
+    measured along ``up`` (the unit vertical in the body frame, from the IMU).
+
+    A foot climbing out of a hole moves along the body's z: with the body tilted toward the
+    hole, a height fixed in the body frame can stay below the rim. ``-inf`` (no constraint)
+    without ground feet or with the body too far over (``up[2] <`` :data:`UPRIGHT_MIN`).
+    """
+    if not len(ground_feet) or up[2] < UPRIGHT_MIN:
+        return -np.inf
+    ground = float(np.max(ground_feet @ up)) + step_height
+    return float(np.max((ground - points_xy @ up[:2]) / up[2]))
+
+
 class SwingPhase(Enum):
     LIFT = "lift"
     TRANSFER = "transfer"
@@ -68,6 +88,9 @@ class Swing:
         age: time [s] since lift-off.
         catches: times the catch reflex lowered this swing.
         aborting: the swing gave up its search and returns to its lift-off point.
+        liftoff_bears: the lift-off point is known to bear; false for a re-step of a lost
+            foothold and once the ground refused the lift-off point: such a swing has
+            nowhere to go back to and searches on until it lands.
     """
 
     foot: Array
@@ -84,6 +107,7 @@ class Swing:
     age: float = 0.0
     catches: int = 0
     aborting: bool = False
+    liftoff_bears: bool = True
 
     def set_phase(self, phase: SwingPhase) -> None:
         self.phase = phase
