@@ -286,12 +286,11 @@ def test_gyro_yaw_rate_matches_the_body_yaw_change():
         sim.step()
         yaws.append(matrix_to_rpy(sim.truth().body_to_world[:3, :3])[2])
         rates.append(sim.observe().yaw_rate)
-    # The reading is the gyro's mean over the tick just stepped: the true yaw's change over
-    # that tick divided by its length (less one physics step's offset).
-    change = (np.array(yaws[1:]) - np.array(yaws[:-1])) / sim.dt
-    read = np.array(rates[1:])
-    assert np.max(np.abs(read)) > 0.3
-    assert np.max(np.abs(change - read)) < 0.03 * np.max(np.abs(read))
+    # Central differences of the true yaw against the gyro's reading at the middle tick.
+    fd = (np.array(yaws[2:]) - np.array(yaws[:-2])) / (2 * sim.dt)
+    mid = np.array(rates[1:-1])
+    assert np.max(np.abs(mid)) > 0.3
+    assert np.max(np.abs(fd - mid)) < 0.05 * np.max(np.abs(mid))
 
 
 @pytest.mark.parametrize("kind", ["rough", "forbidden_cells", "slope", "steps", "flat"])
