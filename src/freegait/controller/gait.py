@@ -57,7 +57,9 @@ def choose_lifts(
     lifted: list[int] = []
     # Lags within LAG_TIE_M are a tie, taken in ring order: a settle of hundredths of a
     # millimetre must not pick two opposite legs first and leave the robot walking in pairs.
-    order = sorted(np.flatnonzero(candidates), key=lambda k: (-round(lags[k] / LAG_TIE_M), k))
+    order = sorted(
+        np.flatnonzero(candidates), key=lambda k: (-round(float(lags[k]) / LAG_TIE_M), k)
+    )
     for i in order:
         if neighbours is not None and not support[neighbours[i]].all():
             continue
