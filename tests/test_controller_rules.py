@@ -17,6 +17,7 @@ from freegait.controller.legs import Legs
 from freegait.controller.odometry import Odometry
 from freegait.controller.reflexes import CatchReflex, LostFootholdReflex
 from freegait.controller.sensing import ContactFilter
+from freegait.controller.step_rule import lags_and_distances
 from freegait.controller.swing import SwingPhase, climb_z
 from freegait.geometry import rot_z
 from freegait.robot import builtin_robot
@@ -406,3 +407,43 @@ def test_a_refused_liftoff_point_renews_the_search_once() -> None:
     # Nothing to go back to: it searched on, with no second abort and no renewed budget.
     assert search.aborts == 1 and not swing.aborting
     assert swing.retries == 2 * CFG.swing_budget_refusals
+
+
+def test_the_best_foothold_skips_a_felt_hole_at_the_aep() -> None:
+    search = _search()
+    refs = ROBOT.references_in_body
+    aep = refs[0] + np.array([0.03, 0.0, 0.0])
+    assert search.best_foothold(0, aep) is None  # nothing felt: the AEP itself
+    search.felt_holes.append((float(aep[0]), float(aep[1])))  # odometry at the origin
+    best = search.best_foothold(0, aep)
+    assert best is not None
+    assert np.hypot(*(best[:2] - aep[:2])) > CFG.hole_clearance
+
+
+def test_a_leg_standing_on_its_best_foothold_does_not_step_in_place() -> None:
+    # The first leg's AEP is a felt hole, and the leg stands on the foothold next to it that
+    # a swing would choose; its neighbours lead it, so the step rule gives it the turn. It
+    # must not lift to land on the same spot again.
+    ctl = FreeGaitController(ROBOT)
+    feet = ROBOT.references_in_body.copy()
+    ctl.reset(Sensors(0.0, feet, np.ones(6, bool), 0.0, 0.0))
+    ctl.step(Observation(Sensors(0.0, feet, np.ones(6, bool), 0.0, 0.0), DrivingCommand()))
+    plan = ctl._plan
+    search = ctl._footholds
+    search.felt_holes.append(tuple(ctl._odometry.body_to_odometry_xy(plan.aep[None, 0, :2])[0]))
+    best = search.best_foothold(0, plan.aep[0])
+    legs = ctl._legs
+    legs.swings.clear()  # all feet down again (the first tick lifted a tripod)
+    for mask in (legs.stance, legs.sensed, legs.bearing):
+        mask[:] = True
+    legs.feet[:] = ctl._refs
+    legs.feet[0, :2] = best[:2]
+    for k in ROBOT.neighbours[0]:
+        legs.feet[k, 0] += 0.03  # the neighbours lead
+    lags, distance = lags_and_distances(legs, ctl._refs, plan)
+    assert distance[0] >= CFG.min_step  # by the AEP alone, a step would be worth it
+    assert lags[0] > lags[ROBOT.neighbours[0]].max()
+    lifted: list[int] = []
+    ctl._lift = lifted.append  # type: ignore[method-assign]
+    ctl._decide_lifts(0.01, plan, np.array([0.0, 0.0, -1.0]), ctl._com())
+    assert 0 not in lifted

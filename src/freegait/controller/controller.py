@@ -295,7 +295,14 @@ class FreeGaitController:
     def _decide_lifts(self, t: float, plan: CommandPlan, gravity: Array, com: Array) -> None:
         legs = self._legs
         lags, distance = lags_and_distances(legs, self._refs, plan)
-        worth = distance >= step_threshold(self.config, plan, self._ws)
+        threshold = step_threshold(self.config, plan, self._ws)
+        worth = distance >= threshold
+        # A step is worth it only if the best foothold the leg can get is far enough: where
+        # the AEP lies in a felt hole, the leg would land on the same spot again.
+        for leg in np.flatnonzero(worth & legs.stance):
+            best = self._footholds.best_foothold(int(leg), plan.aep[leg])
+            if best is not None and np.hypot(*(best[:2] - legs.feet[leg, :2])) < threshold:
+                worth[leg] = False
         rule = self._step_rule
         if isinstance(rule, PeriodicStepRule):
             lifted = rule.decide(

@@ -114,6 +114,14 @@ class FootholdSearch:
                 return known
         return self._candidates(leg, intended, refused_xy)
 
+    def best_foothold(self, leg: int, intended: Array) -> Array | None:
+        """The first foothold a swing toward ``intended`` would try, or None when the
+        felt holes do not move it off the intended point (no memory, or none near)."""
+        if not (self._config.hole_memory and self.felt_holes):
+            return None
+        known = self.candidates(leg, intended, [])
+        return known[0] if len(known) else None
+
     def _candidates(
         self, leg: int, intended: Array, refused_xy: list[tuple[float, float]]
     ) -> Array:
