@@ -299,10 +299,10 @@ class FreeGaitController:
         worth = distance >= threshold
         # A step is worth it only if the best foothold the leg can get is far enough: where
         # the AEP lies in a felt hole, the leg would land on the same spot again.
-        for leg in np.flatnonzero(worth & legs.stance):
-            best = self._footholds.best_foothold(int(leg), plan.aep[leg])
-            if best is not None and np.hypot(*(best[:2] - legs.feet[leg, :2])) < threshold:
-                worth[leg] = False
+        for i in np.flatnonzero(worth & legs.stance).tolist():
+            best = self._footholds.best_foothold(i, plan.aep[i])
+            if best is not None and np.hypot(*(best[:2] - legs.feet[i, :2])) < threshold:
+                worth[i] = False
         rule = self._step_rule
         if isinstance(rule, PeriodicStepRule):
             lifted = rule.decide(
