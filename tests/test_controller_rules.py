@@ -37,6 +37,13 @@ def _swing(search: FootholdSearch, leg: int = 0):
     return search.start_swing(leg, refs[leg], refs[leg] + np.array([0.02, 0.0, 0.0]))
 
 
+def _refuse_targets(search: FootholdSearch, swing, count: int) -> None:
+    """The foot goes down on its target ``count`` times and is refused each time."""
+    for _ in range(count):
+        swing.foot[:2] = swing.target[:2]
+        search.refuse(0, swing, swing.foot)
+
+
 def test_a_refused_spot_is_never_tried_again_within_the_clearance() -> None:
     search = _search()
     swing = _swing(search)
@@ -73,9 +80,7 @@ def test_refused_spots_stay_on_the_ground_while_the_body_moves() -> None:
 def test_a_swing_over_its_refusal_budget_goes_back_to_its_liftoff_point() -> None:
     search = _search()
     swing = _swing(search)
-    for _ in range(CFG.swing_budget_refusals):
-        swing.foot[:2] = swing.target[:2]
-        search.refuse(0, swing, swing.foot)
+    _refuse_targets(search, swing, CFG.swing_budget_refusals)
     assert swing.aborting and search.aborts == 1
     assert len(swing.candidates) == 0
     np.testing.assert_array_equal(swing.target, swing.liftoff)
@@ -394,16 +399,12 @@ def test_a_restep_is_never_sent_back_to_the_foothold_it_lost() -> None:
 def test_a_refused_liftoff_point_renews_the_search_once() -> None:
     search = _search()
     swing = _swing(search)
-    for _ in range(CFG.swing_budget_refusals):
-        swing.foot[:2] = swing.target[:2]
-        search.refuse(0, swing, swing.foot)
+    _refuse_targets(search, swing, CFG.swing_budget_refusals)
     assert swing.aborting and search.aborts == 1
     swing.foot[:2] = swing.liftoff[:2]  # back at the lift-off point: refused too
     search.refuse(0, swing, swing.foot)
     assert not swing.aborting and not swing.liftoff_bears and swing.retries == 0
-    for _ in range(2 * CFG.swing_budget_refusals):
-        swing.foot[:2] = swing.target[:2]
-        search.refuse(0, swing, swing.foot)
+    _refuse_targets(search, swing, 2 * CFG.swing_budget_refusals)
     # Nothing to go back to: it searched on, with no second abort and no renewed budget.
     assert search.aborts == 1 and not swing.aborting
     assert swing.retries == 2 * CFG.swing_budget_refusals

@@ -180,9 +180,10 @@ class FootholdSearch:
         """
         self.retries += 1
         swing.retries += 1
-        self._remember_refused(swing, sensed_foot)
-        if swing.aborting:
-            swing.refused_xy.insert(0, swing.refused_xy.pop())  # the lost lift-off spot first
+        if not swing.aborting:
+            self._remember_refused(swing, sensed_foot)
+        else:
+            self._remember_lost(swing, sensed_foot)
             # Even the lift-off point was refused (the ground changed): nothing is known to
             # bear, so search anew with what this swing has learnt and a fresh budget (once:
             # such a swing is never aborted again).
@@ -216,11 +217,16 @@ class FootholdSearch:
         """The swing starts from a foothold that was lost: its lift-off spot is refused
         for this swing and remembered as a felt hole, and it does not bear; the foot climbs
         out as from a refused spot (``clear_z``, see :meth:`refuse`)."""
-        self._remember_refused(swing, swing.liftoff)
-        swing.refused_xy.insert(0, swing.refused_xy.pop())  # the lost lift-off spot first
+        self._remember_lost(swing, swing.liftoff)
         swing.liftoff_bears = False
         swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
         self._climb(leg, swing, clear_z)
+
+    def _remember_lost(self, swing: Swing, point_in_body: Array) -> None:
+        """Remember the lost lift-off spot under ``point_in_body`` as refused, first in the
+        swing's list, where trimming keeps it."""
+        self._remember_refused(swing, point_in_body)
+        swing.refused_xy.insert(0, swing.refused_xy.pop())
 
     def _remember_refused(self, swing: Swing, point_in_body: Array) -> None:
         """Add the ground spot under ``point_in_body`` [m] to the swing's refused spots and
