@@ -82,7 +82,12 @@ class FreeStepRule:
         """Legs to lift now, most-lagging first."""
         cfg = self._config
         tolerance = cfg.lag_tolerance * stroke
-        allowed = neighbour_winners(lags, legs.stance, self._neighbours, tolerance) & worth
+        searching = np.zeros(len(lags), dtype=bool)
+        for leg, swing in legs.swings.items():
+            searching[leg] = swing.retries > 0 or not swing.liftoff_bears
+        allowed = neighbour_winners(
+            lags, legs.stance, self._neighbours, tolerance, searching
+        ) & worth
         ready = np.zeros_like(allowed)
         for i in range(len(allowed)):
             if allowed[i]:
@@ -101,7 +106,8 @@ class FreeStepRule:
             self.unloading = None
             return []
         lifted = choose_lifts(
-            ready, lags, legs.stance, margin_of, cfg.stability_margin, self._neighbours
+            ready, lags, legs.stance, margin_of, cfg.stability_margin, self._neighbours,
+            searching,
         )
         blocked = [i for i in np.flatnonzero(ready) if i not in lifted]
         if not blocked or legs.swings or lifted:
