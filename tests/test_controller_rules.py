@@ -448,3 +448,79 @@ def test_a_leg_standing_on_its_best_foothold_does_not_step_in_place() -> None:
     ctl._lift = lifted.append  # type: ignore[method-assign]
     ctl._decide_lifts(0.01, plan, np.array([0.0, 0.0, -1.0]), ctl._com())
     assert 0 not in lifted
+
+
+def test_a_supporting_foot_that_does_not_bear_does_not_freeze_the_body() -> None:
+    from freegait.controller.body import BodyMotion
+
+    refs = ROBOT.references_in_body
+    body = BodyMotion(CFG, refs, ROBOT.workspaces, ROBOT.characteristic_length)
+    ws = ROBOT.workspaces
+    legs = Legs(refs.copy())
+    in_hole = 2
+    legs.feet[in_hole, 2] = ws.centre[in_hole, 2] - ws.z_below[in_hole]  # pressed to the floor
+    down = np.eye(4)
+    down[2, 3] = -1e-3  # the feet go 1 mm down in the body frame: the body rises
+    gravity, com = np.array([0.0, 0.0, -1.0]), np.zeros(3)
+
+    def feasible() -> bool:
+        tick = body._tick(legs, legs.feet[legs.bearing], gravity, com)
+        return body._feasible(down, tick)
+
+    assert not feasible()  # a bearing foot at its floor holds the body where it is
+    legs.bearing[in_hole] = False  # its sensor is off and five others sense
+    assert feasible()
+    legs.feet[in_hole, 0] = ws.centre[in_hole, 0] + ws.radius[in_hole]  # at its wall
+    down[0, 3] = 1e-3  # and the step carries it through the wall: the wall still holds
+    assert not feasible()
+
+
+def test_a_foot_that_does_not_bear_is_held_inside_its_workspace_as_the_body_moves() -> None:
+    controller = FreeGaitController(ROBOT, CFG)
+    legs = controller._legs
+    ws = ROBOT.workspaces
+    floor = controller._limits.bottom_z
+    legs.feet[2, 2] = floor[2]
+    legs.feet[4, 2] = floor[4]
+    legs.bearing[2] = False
+    down = np.eye(4)
+    down[2, 3] = -5e-3
+    controller._move_body(down, None, 0.01)
+    assert legs.feet[2, 2] == floor[2]  # held at its floor, sliding along z
+    assert legs.feet[4, 2] == floor[4] - 5e-3  # a bearing foot moves rigidly with the body
+    assert np.all(legs.feet[[0, 1, 3, 5], 2] == ROBOT.references_in_body[[0, 1, 3, 5], 2] - 5e-3)
+    assert ws.centre[2, 2] - ws.z_below[2] < floor[2]
+
+
+def test_a_tipping_robot_presses_its_unfelt_feet_down_to_the_workspace_floor() -> None:
+    floor = np.full(ROBOT.n_legs, -0.2)
+    reflex = LostFootholdReflex(CFG, ROBOT.neighbours, floor)
+    legs = Legs(ROBOT.references_in_body.copy())
+    contact = np.zeros(ROBOT.n_legs, dtype=bool)
+    contact[[0, 3]] = True  # two feet sense the ground: the robot has tipped onto them
+    dt = 0.01
+    for k in range(200):
+        reflex.update(k * dt, dt, legs, contact, lambda leg: None, lambda leg: None)
+    hanging = [1, 2, 4, 5]
+    np.testing.assert_allclose(legs.feet[hanging, 2], floor[hanging], atol=1e-12)
+    assert np.all(legs.feet[[0, 3], 2] == ROBOT.references_in_body[[0, 3], 2])
+
+
+def test_with_fewer_than_three_felt_feet_the_lost_ones_are_not_trusted_to_bear() -> None:
+    reflex = LostFootholdReflex(CFG, ROBOT.neighbours, np.full(ROBOT.n_legs, -1.0))
+    legs = Legs(ROBOT.references_in_body.copy())
+    contact = np.ones(ROBOT.n_legs, dtype=bool)
+    contact[2] = False  # in a hole from the start
+    dt = 0.01
+    never = lambda leg: False  # noqa: E731
+    steps = round(2 * CFG.contact_loss_time / dt)
+    for k in range(steps):
+        reflex.update(k * dt, dt, legs, contact, lambda leg: None, lambda leg: None, never)
+    contact[[3, 4, 5]] = False  # three more sensors go off just now
+    reflex.update(steps * dt, dt, legs, contact, lambda leg: None, lambda leg: None, never)
+    assert legs.sensed.tolist() == [True, True, False, False, False, False]
+    # Two felt feet cannot hold the robot: trust the supports, but not the lost foot.
+    assert legs.bearing.tolist() == [True, True, False, True, True, True]
+    contact[[3, 4, 5]] = True
+    reflex.update((steps + 1) * dt, dt, legs, contact, lambda leg: None, lambda leg: None, never)
+    assert legs.bearing.tolist() == legs.sensed.tolist()

@@ -77,19 +77,25 @@ class _Tick:
     bearing: NDArray[np.bool_]
     all_feet: Array | None
     stance: NDArray[np.bool_]
+    loose: list[bool]
 
 
-def _excess(feet: Array, faces: _Faces) -> list[float]:
+def _excess(feet: Array, faces: _Faces, loose: list[bool]) -> list[float]:
     """:meth:`CylinderWorkspaces.excess` of these feet against these workspaces' faces, on
     plain floats (the same operations, the horizontal distance by the C library's hypot as
-    numpy's)."""
+    numpy's). For a ``loose`` foot (supporting, not bearing) only the cylinder's wall
+    counts: its height is clamped into the workspace instead (the controller does it)."""
     out = []
-    for (x, y, z), (cx, cy, cz), r, above, minus_below in zip(
-        feet.tolist(), faces.centre, faces.radius, faces.z_above, faces.minus_z_below,
+    for (x, y, z), (cx, cy, cz), r, above, minus_below, free in zip(
+        feet.tolist(), faces.centre, faces.radius, faces.z_above, faces.minus_z_below, loose,
         strict=True,
     ):
+        radial = abs(complex(x - cx, y - cy)) - r
+        if free:
+            out.append(radial)
+            continue
         dz = z - cz
-        out.append(max(abs(complex(x - cx, y - cy)) - r, dz - above, minus_below - dz))
+        out.append(max(radial, dz - above, minus_below - dz))
     return out
 
 
@@ -259,9 +265,12 @@ class BodyMotion:
         # Bearing legs are supporting legs, except one lifted this tick (its foot then
         # stays where it was): only that case needs the whole set of feet.
         subset = not (bearing & ~stance).any()
+        # A supporting foot that does not bear (its sensor off, pressed down into a hole,
+        # while three others sense) must not freeze the body at its workspace's bottom.
+        loose = (~bearing[stance]).tolist()
         return _Tick(
             feet=feet,
-            excess_before=_excess(feet, faces),
+            excess_before=_excess(feet, faces, loose),
             margin_before=static_margin(com, support, gravity),
             gravity=gravity,
             com=com,
@@ -269,6 +278,7 @@ class BodyMotion:
             bearing=bearing[stance] if subset else bearing,
             all_feet=None if subset else legs.feet,
             stance=stance,
+            loose=loose,
         )
 
     def _feasible(self, transform: Array, tick: _Tick) -> bool:
@@ -278,7 +288,8 @@ class BodyMotion:
         under a millimetre in the body frame, and it is computed afresh every tick.
         """
         moved = transform_points(transform, tick.feet)
-        for after, before in zip(_excess(moved, tick.faces), tick.excess_before, strict=True):
+        after_move = _excess(moved, tick.faces, tick.loose)
+        for after, before in zip(after_move, tick.excess_before, strict=True):
             if after > 0.0 and after > before + 1e-12:
                 return False
         if tick.all_feet is None:

@@ -384,6 +384,14 @@ class FreeGaitController:
     def _move_body(self, transform: Array, yaw_rate: float | None, dt: float) -> None:
         legs = self._legs
         legs.feet[legs.stance] = transform_points(transform, legs.feet[legs.stance])
+        # Supporting feet that do not bear were free of the workspace's floor and ceiling in
+        # the body step (BodyMotion): they are held inside them here, sliding along z.
+        loose = legs.stance & ~legs.bearing
+        if loose.any():
+            z = legs.feet[loose, 2]
+            legs.feet[loose, 2] = np.clip(
+                z, self._limits.bottom_z[loose], self._limits.top_z[loose]
+            )
         measured = yaw_rate * dt if self.config.use_gyro and yaw_rate is not None else None
         self._odometry.move(transform, measured)
 

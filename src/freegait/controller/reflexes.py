@@ -59,10 +59,15 @@ class LostFootholdReflex:
         self._pressed[:] = 0.0
         self.resteps = 0
 
-    def _press(self, leg: int, legs: Legs, dt: float) -> None:
-        """Push an unfelt supporting foot down toward the ground it lost."""
+    def _press(self, leg: int, legs: Legs, dt: float, tipping: bool) -> None:
+        """Push an unfelt supporting foot down toward the ground it lost; by ``press_depth``
+        at most, or to the workspace's bottom while the robot is ``tipping`` (fewer than
+        three feet sense the ground: the feet on the raised side hang in the air, and
+        reaching the ground puts the body back on them)."""
         cfg = self._config
-        room = min(cfg.press_depth - self._pressed[leg], legs.feet[leg, 2] - self._bottom_z[leg])
+        room = legs.feet[leg, 2] - self._bottom_z[leg]
+        if not tipping:
+            room = min(cfg.press_depth - self._pressed[leg], room)
         step = min(cfg.press_depth / cfg.contact_loss_time * dt, room)
         if step > 0.0:
             legs.feet[leg, 2] -= step
@@ -94,6 +99,7 @@ class LostFootholdReflex:
         (aborting failing neighbours' swings through ``abort``) when the robot stays
         stable without them (``stable_without``); then judge ``legs.sensed`` and
         ``legs.bearing``."""
+        tipping = int(np.count_nonzero(legs.stance & contact)) < MIN_SUPPORT
         for leg in range(legs.n):
             if not legs.stance[leg]:
                 self._pressed[leg] = 0.0
@@ -102,7 +108,7 @@ class LostFootholdReflex:
                 continue
             if self._lost_since[leg] is None:
                 self._lost_since[leg] = t
-            self._press(leg, legs, dt)
+            self._press(leg, legs, dt, tipping)
         for leg in self.lost(t):
             if not legs.stance[leg] or legs.stance.sum() <= MIN_SUPPORT:
                 continue
@@ -119,7 +125,16 @@ class LostFootholdReflex:
                 if swing is not None and failing and not swing.aborting:
                     abort(int(other))
         legs.sensed = legs.stance & contact
-        legs.bearing = legs.sensed if legs.sensed.sum() >= MIN_SUPPORT else legs.stance.copy()
+        if legs.sensed.sum() >= MIN_SUPPORT:
+            legs.bearing = legs.sensed
+            return
+        # Fewer than three feet sense: trust the supporting feet whose sensor has not been
+        # off for good. A foot pressed to the bottom of its workspace in a hole must not
+        # pull the body's posture down toward the hole (docs/controller.md).
+        held = legs.stance.copy()
+        for leg in self.lost(t):
+            held[leg] = False
+        legs.bearing = held if held.sum() >= MIN_SUPPORT else legs.stance.copy()
 
 
 class CatchReflex:
