@@ -52,7 +52,8 @@ def matrix_to_rpy(rotation: ArrayLike) -> tuple[float, float, float]:
 def wrap_angle(angle: ArrayLike) -> NDArray[np.float64]:
     """Wrap angles [rad] to ``[-pi, pi)``."""
     a = np.asarray(angle, dtype=float)
-    return (a + np.pi) % (2.0 * np.pi) - np.pi
+    out: NDArray[np.float64] = (a + np.pi) % (2.0 * np.pi) - np.pi
+    return out
 
 
 def homogeneous(rotation: ArrayLike, translation: ArrayLike) -> Array:
@@ -90,13 +91,15 @@ def transform_points(transform: ArrayLike, points: ArrayLike) -> Array:
 
 def _sinc(theta: ArrayLike) -> NDArray[np.float64]:
     """``sin(theta) / theta``, exact at 0."""
-    return np.sinc(np.asarray(theta, dtype=float) / np.pi)
+    out: NDArray[np.float64] = np.sinc(np.asarray(theta, dtype=float) / np.pi)
+    return out
 
 
 def _cosc(theta: ArrayLike) -> NDArray[np.float64]:
     """``(1 - cos(theta)) / theta``, exact at 0."""
     t = np.asarray(theta, dtype=float)
-    return 0.5 * t * _sinc(0.5 * t) ** 2
+    out: NDArray[np.float64] = 0.5 * t * _sinc(0.5 * t) ** 2
+    return out
 
 
 def _sinc_float(theta: float) -> float:
@@ -138,7 +141,8 @@ def move_points_planar(points_xy: ArrayLike, twist: ArrayLike, s: float) -> Arra
     theta, t = planar_exp(twist, s)
     c, si = np.cos(theta), np.sin(theta)
     p = np.asarray(points_xy, dtype=float)
-    return np.stack([c * p[..., 0] - si * p[..., 1], si * p[..., 0] + c * p[..., 1]], -1) + t
+    out: Array = np.stack([c * p[..., 0] - si * p[..., 1], si * p[..., 0] + c * p[..., 1]], -1) + t
+    return out
 
 
 def progress_behind(points_xy: ArrayLike, refs_xy: ArrayLike, twist: ArrayLike) -> Array:

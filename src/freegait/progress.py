@@ -121,7 +121,8 @@ def commanded_progress(samples: PoseSamples, twists: Array, length: float) -> Ar
     c, s = np.cos(yaw), np.sin(yaw)
     dx, dy = c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]  # in the body frame
     tw = np.asarray(twists, dtype=float)[samples.command]
-    return tw[:, 0] * dx + tw[:, 1] * dy + length * length * tw[:, 2] * np.diff(samples.yaw)
+    out: Array = tw[:, 0] * dx + tw[:, 1] * dy + length * length * tw[:, 2] * np.diff(samples.yaw)
+    return out
 
 
 def _runs(mask: NDArray[np.bool_]) -> tuple[NDArray[np.int64], NDArray[np.int64]]:

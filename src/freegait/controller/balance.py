@@ -25,7 +25,7 @@ def free_gradient(feet: ArrayLike, refs: ArrayLike) -> Array:
     p = np.asarray(feet, dtype=float)
     r = np.asarray(refs, dtype=float)
     d = p - r
-    return 2.0 * np.array(
+    out: Array = 2.0 * np.array(
         [
             d[:, 0].sum(),
             d[:, 1].sum(),
@@ -35,6 +35,7 @@ def free_gradient(feet: ArrayLike, refs: ArrayLike) -> Array:
             (r[:, 0] * p[:, 1] - r[:, 1] * p[:, 0]).sum(),
         ]
     )
+    return out
 
 
 def trajectory_gradient(feet: ArrayLike, refs: ArrayLike, radius: float, crab: float) -> Array:
@@ -65,7 +66,8 @@ def free_curvature(feet: ArrayLike) -> Array:
     p = np.asarray(feet, dtype=float)
     n = float(len(p))
     x2, y2, z2 = (p**2).sum(axis=0)
-    return 2.0 * np.array([n, n, n, y2 + z2, x2 + z2, x2 + y2]) + 1e-12
+    out: Array = 2.0 * np.array([n, n, n, y2 + z2, x2 + z2, x2 + y2]) + 1e-12
+    return out
 
 
 def progress_curvature(feet: ArrayLike, twist: ArrayLike) -> float:

@@ -352,4 +352,5 @@ class BodyMotion:
         if dist < 1e-9:
             return np.zeros(3)
         step = min(dist, self._config.speed * dt)
-        return -np.array([offset[0], offset[1], 0.0]) * (step / dist)
+        out: Array = -np.array([offset[0], offset[1], 0.0]) * (step / dist)
+        return out

@@ -147,8 +147,9 @@ def _solve3(m: Array, b: Array) -> Array:
     x12 = _cross(c1, c2)
     det = np.sum(c0 * x12, axis=-1)
     safe = np.where(np.abs(det) > 1e-300, det, np.inf)
-    return np.stack([np.sum(b * x12, axis=-1), np.sum(c0 * _cross(b, c2), axis=-1),
+    out: Array = np.stack([np.sum(b * x12, axis=-1), np.sum(c0 * _cross(b, c2), axis=-1),
                      np.sum(c0 * _cross(c1, b), axis=-1)], axis=-1) / safe[..., None]
+    return out
 
 
 def _limited(dq: Array) -> Array:

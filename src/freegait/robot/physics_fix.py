@@ -127,13 +127,15 @@ def _stated_inertia(body: mujoco.MjsBody) -> np.ndarray:
     mat = np.empty(9)
     mujoco.mju_quat2Mat(mat, np.asarray(body.iquat, dtype=float))
     r = mat.reshape(3, 3)
-    return r @ np.diag(np.asarray(body.inertia, dtype=float)) @ r.T
+    out: np.ndarray = r @ np.diag(np.asarray(body.inertia, dtype=float)) @ r.T
+    return out
 
 
 def box_inertia(mass: float, size: np.ndarray) -> np.ndarray:
     """Principal moments [kg m^2] of a uniform box of ``mass`` [kg] and sides ``size`` [m]."""
     a, b, c = (float(v) ** 2 for v in size)
-    return mass / 12.0 * np.array([b + c, a + c, a + b])
+    out: np.ndarray = mass / 12.0 * np.array([b + c, a + c, a + b])
+    return out
 
 
 def implausible(inertia: np.ndarray, reference: np.ndarray | None) -> str:

@@ -36,7 +36,8 @@ class CylinderWorkspaces:
         """Horizontal distance [m] beyond the cylinder wall (negative inside), per leg."""
         p = np.asarray(feet_in_body, dtype=float)
         d = np.hypot(p[..., 0] - self.centre[:, 0], p[..., 1] - self.centre[:, 1])
-        return d - self.radius
+        out: Array = d - self.radius
+        return out
 
     def excess(self, feet_in_body: ArrayLike) -> Array:
         """Largest violation [m] of any face of the cylinder (negative inside), per leg."""
