@@ -524,3 +524,77 @@ def test_with_fewer_than_three_felt_feet_the_lost_ones_are_not_trusted_to_bear()
     contact[[3, 4, 5]] = True
     reflex.update((steps + 1) * dt, dt, legs, contact, lambda leg: None, lambda leg: None, never)
     assert legs.bearing.tolist() == legs.sensed.tolist()
+
+
+def _return_gaps(rest: float) -> list[float]:
+    """Times [s] from each return of an aborted swing to that leg's next lift, on ground
+    with hardly any foothold (forbidden cells at density 0.9)."""
+    from freegait.run import run_episode
+    from freegait.scenario import scenario_from_dict
+
+    data = {
+        "duration": 8.0, "sim": "kinematic", "seed": 3,
+        "terrain": {"kind": "forbidden_cells", "cell": 0.05, "density": 0.9},
+        "controller": {"return_rest_time": rest},
+        "commands": [{"t": 0.0, "crab": 0.0}],
+    }
+    events = run_episode(scenario_from_dict(data), progress=False).log.events
+    gaps = []
+    for back in events[events["kind"] == "return"]:
+        later = events[
+            (events["leg"] == back["leg"]) & (events["kind"] == "lift")
+            & (events["time"] >= back["time"])
+        ]
+        if len(later):
+            gaps.append(float(later[0]["time"] - back["time"]))
+    return gaps
+
+
+def test_a_leg_back_from_an_aborted_search_rests_before_it_lifts_again() -> None:
+    # Without the rest, the leg lifts again in the tick it lands, toward the same holes.
+    assert min(_return_gaps(0.0)) < 0.05
+    gaps = _return_gaps(1.0)
+    assert gaps and min(gaps) >= 1.0 - 0.011
+
+
+def _felt_foothold_search(memory: int) -> tuple[FootholdSearch, np.ndarray]:
+    """A search that remembers one foothold 4 cm beside leg 0's intended AEP, on ground
+    fixed while the body has since moved 3 cm forward."""
+    odometry = Odometry()
+    search = FootholdSearch(
+        ControllerConfig(hole_memory=memory), ROBOT.references_in_body, ROBOT.workspaces,
+        ROBOT.workspaces.centre[:, 2] + ROBOT.workspaces.z_above, odometry,
+    )
+    refs = ROBOT.references_in_body
+    aep = refs[0] + np.array([0.02, 0.0, 0.0])
+    stood = aep + np.array([0.03, 0.04, 0.0])  # in the body frame before the move
+    search.remember_foothold(stood)
+    forward = np.eye(4)
+    forward[0, 3] = -0.03  # the feet move back by 3 cm in the body frame
+    odometry.move(forward)
+    return search, stood + np.array([-0.03, 0.0, 0.0])
+
+
+def test_a_refused_swing_tries_a_felt_foothold_near_its_aep_first() -> None:
+    search, known = _felt_foothold_search(memory=32)
+    swing = _swing(search)
+    # The first try is the AEP itself, as in the paper; the known foothold comes next.
+    np.testing.assert_allclose(swing.target[:2], swing.intended[:2], atol=1e-12)
+    swing.foot[:2] = swing.target[:2]
+    search.refuse(0, swing, swing.foot)
+    np.testing.assert_allclose(swing.target[:2], known[:2], atol=1e-12)
+    # Without the memory the next try is the nearest ring point instead.
+    forgetful, _ = _felt_foothold_search(memory=0)
+    other = _swing(forgetful)
+    other.foot[:2] = other.target[:2]
+    forgetful.refuse(0, other, other.foot)
+    assert np.hypot(*(other.target[:2] - known[:2])) > 0.01
+
+
+def test_a_felt_foothold_near_a_felt_hole_is_not_offered() -> None:
+    search, known = _felt_foothold_search(memory=32)
+    swing = _swing(search)
+    swing.foot[:2] = known[:2] + np.array([0.005, 0.0])  # a hole 5 mm from it
+    search.refuse(0, swing, swing.foot)
+    gaps = np.hypot(*(swing.candidates[:, :2] - known[:2]).T)
+    assert np.all(gaps > CFG.hole_clearance)

@@ -44,3 +44,32 @@ def test_stability_still_decides():
     # Stable on five feet only: with leg 5 in the air, no second leg may lift.
     lifted = rule.decide(0.0, legs, LAGS, worth, 0.08, lambda s: 0.05 if s.sum() >= 5 else 0.0)
     assert lifted == []
+
+
+# Leg 0 lags most: it wins over both neighbours (5 and 1) and holds them.
+REST_LAGS = np.array([0.06, 0.05, -0.02, 0.01, 0.0, 0.05])
+
+
+def _decide(rule: FreeStepRule, t: float) -> list[int]:
+    legs = Legs(np.zeros((6, 3)))
+    worth = np.ones(6, dtype=bool)
+    return rule.decide(t, legs, REST_LAGS, worth, stroke=0.08, margin_of=lambda s: 0.05)
+
+
+def test_a_leg_back_from_an_aborted_search_rests_and_frees_its_neighbours():
+    cfg = ControllerConfig(return_rest_time=1.0)
+    assert 0 in _decide(FreeStepRule(cfg, NB), 10.0)
+    rule = FreeStepRule(cfg, NB)
+    rule.rest(0, 10.0)
+    resting = _decide(rule, 10.5)
+    assert 0 not in resting
+    # Its neighbours 1 and 5 lag more than their other neighbours: both may go now.
+    assert set(resting) >= {1, 5}
+    # After the rest it takes its turn again.
+    assert 0 in _decide(rule, 11.01)
+
+
+def test_no_rest_when_the_rest_time_is_zero():
+    rule = FreeStepRule(ControllerConfig(return_rest_time=0.0), NB)
+    rule.rest(0, 10.0)
+    assert 0 in _decide(rule, 10.0)

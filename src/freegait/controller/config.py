@@ -14,7 +14,8 @@ _COUNTS = {"search_rings": 1, "swing_budget_refusals": 1, "catch_budget": 1, "ho
 #: Number fields that may be 0, with the unit their message names; every other number
 #: field must be > 0.
 _NON_NEGATIVE = {"duty_delay": "", "min_step": "", "lag_tolerance": "", "contact_off_time": "",
-                 "press_depth": "", "stability_margin": "m", "min_margin": "m"}
+                 "return_rest_time": "", "press_depth": "", "stability_margin": "m",
+                 "min_margin": "m"}
 #: Fields checked together by :func:`~freegait.controller.periodic.validate_gait`.
 _GAIT_FIELDS = ("gait", "duty_factor")
 
@@ -65,10 +66,15 @@ class ControllerConfig:
         swing_budget_time: a swing still in the air after this long [s] is aborted: the foot
             goes back to its lift-off point, the one foothold known to bear.
         swing_budget_refusals: a swing refused this many times is aborted likewise.
+        return_rest_time: a leg back on its lift-off point from an aborted search waits this
+            long [s] before it may lift again, and meanwhile does not hold its neighbours
+            (0: it may lift at once).
         catch_refractory_time: after the catch reflex fired, it rests this long [s].
         catch_budget: times the catch reflex may lower one swing.
         hole_memory: how many spots where a foot found no ground are remembered (odometry
-            frame) and avoided by every later swing (0: each swing knows only its own).
+            frame) and avoided by every later swing, and how many footholds that bore a
+            foot, tried first by a swing the ground refused near its AEP (0: each swing
+            knows only its own).
         press_depth: a supporting foot whose contact is off is pushed down by up to this
             much [m] over ``contact_loss_time`` to find the ground again (0: never).
         contact_off_time: a foot's contact counts as lost only once its sensor has been off
@@ -110,6 +116,7 @@ class ControllerConfig:
     escape_time: float = 1.5
     swing_budget_time: float = 4.0
     swing_budget_refusals: int = 8
+    return_rest_time: float = 1.0
     catch_refractory_time: float = 0.5
     catch_budget: int = 2
     contact_off_time: float = 0.03

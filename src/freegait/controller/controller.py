@@ -278,6 +278,8 @@ class FreeGaitController:
             legs.stance[leg] = True
             del legs.swings[leg]
             if swing.aborting:
+                if isinstance(self._step_rule, FreeStepRule):
+                    self._step_rule.rest(leg, obs.time)
                 self._event(leg, "return")
             else:
                 self._steps += 1
@@ -315,6 +317,9 @@ class FreeGaitController:
                 lambda support: self._sensed_margin(support, com, gravity),
             )
         for leg in lifted:
+            if legs.sensed[leg]:
+                # It stood and bore here: a foothold for the legs that follow.
+                self._footholds.remember_foothold(legs.feet[leg])
             self._lift(leg)
 
     def _sensed_margin(self, support: NDArray[np.bool_], com: Array, gravity: Array) -> float:

@@ -40,6 +40,9 @@ RETRY_LIFT_SHARE = 1.0
 RETARGET_SHARE = 0.5
 #: Candidates farther than this many clearances from every refused spot are tried first.
 PREFERRED_CLEARANCE_SHARE = 2.0
+#: Felt footholds within this share of the search radius of the intended AEP are tried
+#: first once the ground refused a swing.
+KNOWN_FOOTHOLD_SHARE = 0.5
 #: Most refused spots remembered per swing (the refusal budget keeps it far smaller).
 MAX_REFUSED = 64
 
@@ -73,11 +76,23 @@ class FootholdSearch:
         #: last: offered to every later swing, so the legs that follow over the same ground
         #: do not probe the same holes.
         self.felt_holes: deque[tuple[float, float]] = deque(maxlen=max(config.hole_memory, 1))
+        #: Spots (x, y) [m] in the odometry frame where a foot stood and bore, newest last:
+        #: a search that the ground refused tries those near its intended AEP first.
+        self.felt_footholds: deque[tuple[float, float]] = deque(
+            maxlen=max(config.hole_memory, 1)
+        )
 
     def reset(self) -> None:
         self.retries = 0
         self.aborts = 0
         self.felt_holes.clear()
+        self.felt_footholds.clear()
+
+    def remember_foothold(self, point_in_body: Array) -> None:
+        """A foot lifts off a foothold that bore it (body frame [m]): remember the spot."""
+        if self._config.hole_memory:
+            spot = self._odometry.body_to_odometry_xy(np.asarray(point_in_body)[None, :2])[0]
+            self.felt_footholds.append((float(spot[0]), float(spot[1])))
 
     def start_swing(self, leg: int, foot: Array, intended: Array) -> Swing:
         """A new swing of ``leg`` from ``foot`` toward ``intended`` (body frame [m])."""
@@ -99,7 +114,7 @@ class FootholdSearch:
         swing.intended = intended.copy()
         if swing.aborting:
             return
-        swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
+        swing.candidates = self._search_candidates(leg, swing)
         off_target = np.hypot(*(swing.target[:2] - swing.foot[:2])) > RETARGET_SHARE * self._spacing
         if swing.phase is SwingPhase.LOWER and off_target:
             swing.restart()
@@ -113,6 +128,47 @@ class FootholdSearch:
             if len(known):
                 return known
         return self._candidates(leg, intended, refused_xy)
+
+    def _search_candidates(self, leg: int, swing: Swing) -> Array:
+        """The candidates of a swing; once the ground has refused it, the footholds felt
+        before that lie near its intended AEP come first (nearest first): each probe of
+        unknown ground costs a climb, a hop and a descent."""
+        options = self.candidates(leg, swing.intended, swing.refused_xy)
+        if not (swing.retries and self._config.hole_memory and self.felt_footholds):
+            return options
+        known = self._candidates_at(
+            leg, swing.intended, self._odometry.odometry_to_body_xy(
+                np.array(self.felt_footholds)
+            ), [*swing.refused_xy, *self.felt_holes],
+        )
+        return np.concatenate([known, options]) if len(known) else options
+
+    def _candidates_at(
+        self, leg: int, intended: Array, spots_xy: Array, refused_xy: list[tuple[float, float]]
+    ) -> Array:
+        """Known footholds ``spots_xy`` (k, 2) [m] (body frame) within
+        :data:`KNOWN_FOOTHOLD_SHARE` of the search radius of ``intended``, inside the
+        workspace and clear of every refused spot, nearest to ``intended`` first."""
+        gap = np.hypot(spots_xy[:, 0] - intended[0], spots_xy[:, 1] - intended[1])
+        centre = self._ws.centre[leg]
+        ok = (gap <= KNOWN_FOOTHOLD_SHARE * self._config.search_radius) & (
+            np.hypot(spots_xy[:, 0] - centre[0], spots_xy[:, 1] - centre[1])
+            - self._ws.radius[leg] <= -INSIDE_WALL_M
+        )
+        if refused_xy:
+            bad = self._odometry.odometry_to_body_xy(np.array(refused_xy))
+            near = np.min(
+                np.hypot(
+                    spots_xy[:, None, 0] - bad[None, :, 0], spots_xy[:, None, 1] - bad[None, :, 1]
+                ),
+                axis=1,
+            )
+            ok &= near > self._config.hole_clearance
+        order = np.argsort(gap[ok], kind="stable")
+        pts = np.empty((len(order), 3))
+        pts[:, :2] = spots_xy[ok][order]
+        pts[:, 2] = intended[2]
+        return pts
 
     def best_foothold(self, leg: int, intended: Array) -> Array | None:
         """The first foothold a swing toward ``intended`` would try, or None when the
@@ -191,7 +247,7 @@ class FootholdSearch:
             swing.liftoff_bears = False
             swing.retries = 0
             swing.age = 0.0
-        swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
+        swing.candidates = self._search_candidates(leg, swing)
         if not len(swing.candidates) and not swing.liftoff_bears:
             # Every candidate is near a refused spot: keep only the newest and the lost
             # lift-off spot, and search again.

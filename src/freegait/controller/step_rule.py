@@ -5,6 +5,11 @@ a tolerance), both neighbours support, its foothold would move by at least ``min
 has been allowed for ``duty_delay``, and the support left keeps the required static margin.
 A leg allowed to step but blocked by stability keeps its turn while the body sways over the
 other feet (the unloading sway, which the body motion performs).
+
+A leg back on its lift-off point from an aborted search rests for ``return_rest_time``: it
+may not lift, and it does not hold its ring neighbours. Lifting again at once would send it
+toward the same holes from the same body pose; while it rests the others step and, when the
+body is blocked, the deadlock escape moves the body, so its next search starts elsewhere.
 """
 
 from __future__ import annotations
@@ -60,11 +65,22 @@ class FreeStepRule:
         self._neighbours = neighbours
         n = len(neighbours)
         self._allowed_since: list[float | None] = [None] * n
+        self._rest_until = np.full(n, -np.inf)
         self.unloading: int | None = None
 
     def reset(self) -> None:
         self._allowed_since = [None] * len(self._neighbours)
+        self._rest_until[:] = -np.inf
         self.unloading = None
+
+    def rest(self, leg: int, t: float) -> None:
+        """``leg`` landed back from an aborted search at ``t`` [s]: it rests."""
+        self._rest_until[leg] = t + self._config.return_rest_time
+
+    def resting(self, t: float) -> NDArray[np.bool_]:
+        """Legs resting after an aborted search at ``t`` [s]."""
+        resting: NDArray[np.bool_] = self._rest_until > t
+        return resting
 
     def forget(self, leg: int) -> None:
         """``leg`` lifted (for any reason): its wait starts afresh next time."""
@@ -85,9 +101,11 @@ class FreeStepRule:
         searching = np.zeros(len(lags), dtype=bool)
         for leg, swing in legs.swings.items():
             searching[leg] = swing.retries > 0 or not swing.liftoff_bears
+        resting = self.resting(t) & legs.stance
+        searching |= resting
         allowed = neighbour_winners(
             lags, legs.stance, self._neighbours, tolerance, searching
-        ) & worth
+        ) & worth & ~resting
         ready = np.zeros_like(allowed)
         for i in range(len(allowed)):
             if allowed[i]:
@@ -100,7 +118,10 @@ class FreeStepRule:
         # A leg being unloaded keeps its turn while the sway, which changes every lag,
         # brings the body over the other feet.
         keep = self.unloading
-        if keep is not None and legs.stance[keep] and not legs.swings and worth[keep]:
+        if (
+            keep is not None and legs.stance[keep] and not legs.swings and worth[keep]
+            and not resting[keep]
+        ):
             ready[keep] = True
         if not ready.any():
             self.unloading = None

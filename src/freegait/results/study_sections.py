@@ -214,13 +214,14 @@ def memory_section(summary: Summary, flat_speed: Mapping[str, float]) -> list[st
                 f"({MEMORY_SPEED_GOAL:g} of the speed at success {SUCCESS_GOAL:g}) is "
                 + ("met." if met else "**not** met."))
     return [
-        "## Holes felt, remembered",
+        "## Holes and footholds felt, remembered",
         "",
         "Free gait on forbidden cells of 5 cm at density 0.4 over rough ground (2 cm), "
         "straight, 30 terrains; `hole_memory` keeps the last spots where a foot found no "
-        "ground (in the odometry frame) so that the legs that follow do not probe them again "
-        "(docs/controller.md). Speed is the median mean speed; its share is of the same walk "
-        "on flat ground.",
+        "ground, and the last footholds that bore a foot (in the odometry frame), so that the "
+        "legs that follow do not probe those holes again and, once refused, try those "
+        "footholds first (docs/controller.md). Speed is the median mean speed; its share is "
+        "of the same walk on flat ground.",
         "",
         *_table(["simulator", "memory", "success", "speed [m/s]", "share of flat speed"], rows),
         "",
