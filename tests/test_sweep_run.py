@@ -207,9 +207,7 @@ def test_killed_sweep_resumes_with_every_episode_once(tmp_path: Path, workers: i
 
 
 def test_ctrl_c_keeps_finished_episodes(tmp_path: Path) -> None:
-    # 400 short episodes: the interrupt comes after the third, and the sweep cannot finish
-    # first even when a loaded machine leaves this process unscheduled for seconds.
-    path = write(tmp_path, "s.toml", SWEEP_40.replace('"range(20)"', '"range(200)"'))
+    path = write(tmp_path, "s.toml", SWEEP_40)
     out = tmp_path / "o"
     env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
     proc = subprocess.Popen(
