@@ -112,6 +112,9 @@ def _start_drive(record: Path) -> tuple[subprocess.Popen, str]:
         [str(Path(sys.executable).parent / "freegait"), "drive", "--web", "--port", "0",
          "--sim", "kinematic", "--record", str(record)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        # Ctrl-C as from a terminal: a test run started in the background of a script
+        # ignores SIGINT, and the child would inherit that.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     assert proc.stderr is not None
     for line in proc.stderr:

@@ -214,6 +214,9 @@ def test_ctrl_c_keeps_finished_episodes(tmp_path: Path) -> None:
         [sys.executable, "-m", "freegait.cli", "sweep", str(path), "--out", str(out),
          "--workers", "1", "--quiet"],
         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        # Ctrl-C as from a terminal: a test run started in the background of a script
+        # ignores SIGINT, and the child would inherit that.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 120
     while _jsonl_lines(out / EPISODES_FILE) < 3 and proc.poll() is None:
