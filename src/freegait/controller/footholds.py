@@ -150,25 +150,36 @@ class FootholdSearch:
         :data:`KNOWN_FOOTHOLD_SHARE` of the search radius of ``intended``, inside the
         workspace and clear of every refused spot, nearest to ``intended`` first."""
         gap = np.hypot(spots_xy[:, 0] - intended[0], spots_xy[:, 1] - intended[1])
-        centre = self._ws.centre[leg]
-        ok = (gap <= KNOWN_FOOTHOLD_SHARE * self._config.search_radius) & (
-            np.hypot(spots_xy[:, 0] - centre[0], spots_xy[:, 1] - centre[1])
-            - self._ws.radius[leg] <= -INSIDE_WALL_M
+        ok = (gap <= KNOWN_FOOTHOLD_SHARE * self._config.search_radius) & self._inside(
+            leg, spots_xy
         )
         if refused_xy:
-            bad = self._odometry.odometry_to_body_xy(np.array(refused_xy))
-            near = np.min(
-                np.hypot(
-                    spots_xy[:, None, 0] - bad[None, :, 0], spots_xy[:, None, 1] - bad[None, :, 1]
-                ),
-                axis=1,
-            )
-            ok &= near > self._config.hole_clearance
+            ok &= self._nearest_refused(spots_xy, refused_xy) > self._config.hole_clearance
         order = np.argsort(gap[ok], kind="stable")
         pts = np.empty((len(order), 3))
         pts[:, :2] = spots_xy[ok][order]
         pts[:, 2] = intended[2]
         return pts
+
+    def _inside(self, leg: int, points: Array) -> NDArray[np.bool_]:
+        """Which of ``points`` (k, >= 2) [m] (body frame) lie inside leg ``leg``'s workspace
+        cylinder, ``INSIDE_WALL_M`` clear of its wall."""
+        centre = self._ws.centre[leg]
+        inside: NDArray[np.bool_] = (
+            np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1]) - self._ws.radius[leg]
+            <= -INSIDE_WALL_M
+        )
+        return inside
+
+    def _nearest_refused(self, points: Array, refused_xy: list[tuple[float, float]]) -> Array:
+        """Distance [m] from each of ``points`` (k, >= 2) (body frame) to the nearest of
+        the non-empty ``refused_xy`` (odometry frame)."""
+        bad = self._odometry.odometry_to_body_xy(np.array(refused_xy))
+        near: Array = np.min(
+            np.hypot(points[:, None, 0] - bad[None, :, 0], points[:, None, 1] - bad[None, :, 1]),
+            axis=1,
+        )
+        return near
 
     def best_foothold(self, leg: int, intended: Array) -> Array | None:
         """The first foothold a swing toward ``intended`` would try, or None when the
@@ -184,19 +195,11 @@ class FootholdSearch:
         pts = np.empty((len(self._pattern), 3))
         pts[:, :2] = intended[:2] + self._pattern
         pts[:, 2] = intended[2]
-        centre = self._ws.centre[leg]
-        ok = (
-            np.hypot(pts[:, 0] - centre[0], pts[:, 1] - centre[1]) - self._ws.radius[leg]
-            <= -INSIDE_WALL_M
-        )
+        ok = self._inside(leg, pts)
         if not refused_xy:
             chosen: Array = pts[ok]
             return chosen
-        bad = self._odometry.odometry_to_body_xy(np.array(refused_xy))
-        near = np.min(
-            np.hypot(pts[:, None, 0] - bad[None, :, 0], pts[:, None, 1] - bad[None, :, 1]),
-            axis=1,
-        )
+        near = self._nearest_refused(pts, refused_xy)
         # A refused spot says the ground is likely missing around it too: candidates farther
         # than twice the clearance come first, then those merely clear of it.
         clearance = self._config.hole_clearance
