@@ -5,7 +5,7 @@ observation the controller read, then steps a fresh controller over those observ
 (so the simulator, the terrain and the log are left out) and prints the controller's CPU
 time per tick; ``--profile`` prints a cProfile of the replay instead::
 
-    .venv/bin/python benchmarks/controller_replay.py [--duration 20] [--profile]
+    .venv/bin/python benchmarks/controller_replay.py [--duration 20] [--profile [--sort tottime]]
 
 Run it with ``PYTHONPATH`` pointing at another checkout's ``src`` to compare two versions
 on the same minute of a shared machine (CPU time, medians).
@@ -58,13 +58,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=20.0, help="simulated time [s]")
     parser.add_argument("--profile", action="store_true", help="print a cProfile instead")
+    parser.add_argument(
+        "--sort", default="cumulative", choices=["cumulative", "tottime", "ncalls"],
+        help="the profile's order",
+    )
     args = parser.parse_args()
     episode, seen = record(args.duration)
     controller = FreeGaitController(episode.robot, episode.scenario.controller)
     if args.profile:
         profile = cProfile.Profile(time.process_time)
         profile.runcall(replay, controller, seen)
-        pstats.Stats(profile).sort_stats("cumulative").print_stats(40)
+        pstats.Stats(profile).sort_stats(args.sort).print_stats(40)
         return
     times = replay(controller, seen)
     print(f"controller CPU per tick: median {1e6 * np.median(times):.0f} us, "

@@ -421,6 +421,45 @@ def test_the_best_foothold_skips_a_felt_hole_at_the_aep() -> None:
     assert np.hypot(*(best[:2] - aep[:2])) > CFG.hole_clearance
 
 
+def test_the_best_foothold_is_the_first_candidate_of_the_full_search() -> None:
+    # best_foothold takes a shortcut when the AEP is clear of every felt hole and keeps the
+    # felt holes in the body frame between poses; both must give exactly the ring search's
+    # first candidate, before and after the body moves and the holes change.
+    odometry = Odometry()
+    search = _search(odometry)
+    refs = ROBOT.references_in_body
+    rng = np.random.default_rng(3)
+    shortcut = searched = 0
+    for trial in range(300):
+        if trial % 10 == 0:
+            odometry.move(_planar_step(rng.uniform(-0.02, 0.02, 3)))
+        if trial % 3 == 0:
+            leg0 = int(rng.integers(6))
+            spot = refs[leg0, :2] + rng.uniform(-0.06, 0.06, 2)
+            search.felt_holes.append(tuple(odometry.body_to_odometry_xy(spot[None, :])[0]))
+        leg = int(rng.integers(6))
+        aep = refs[leg] + np.append(rng.uniform(-0.06, 0.06, 2), 0.0)
+        best = search.best_foothold(leg, aep)
+        known = search._candidates(leg, aep, list(search.felt_holes))
+        full = known if len(known) else search._candidates(leg, aep, [])
+        assert best is not None
+        assert np.array_equal(best, full[0])
+        if np.array_equal(best, aep):
+            shortcut += 1
+        else:
+            searched += 1
+    assert shortcut > 50 and searched > 50  # both ways were taken
+
+
+def _planar_step(motion: np.ndarray) -> np.ndarray:
+    """A 4x4 feet transform for a planar body step (dx, dy, dyaw) [m, m, rad]."""
+    c, s = np.cos(motion[2]), np.sin(motion[2])
+    step = np.eye(4)
+    step[:2, :2] = ((c, -s), (s, c))
+    step[:2, 3] = motion[:2]
+    return step
+
+
 def test_a_leg_standing_on_its_best_foothold_does_not_step_in_place() -> None:
     # The first leg's AEP is a felt hole, and the leg stands on the foothold next to it that
     # a swing would choose; its neighbours lead it, so the step rule gives it the turn. It

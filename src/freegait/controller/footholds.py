@@ -81,6 +81,9 @@ class FootholdSearch:
         self.felt_footholds: deque[tuple[float, float]] = deque(
             maxlen=max(config.hole_memory, 1)
         )
+        # The felt holes in the body frame, kept while neither they nor the pose change:
+        # every supporting leg asks for them each tick (best_foothold).
+        self._holes_in_body: tuple[tuple[tuple[float, float], ...], bytes, Array] | None = None
 
     def reset(self) -> None:
         self.retries = 0
@@ -171,10 +174,14 @@ class FootholdSearch:
         )
         return inside
 
-    def _nearest_refused(self, points: Array, refused_xy: list[tuple[float, float]]) -> Array:
+    def _nearest_refused(
+        self, points: Array, refused_xy: list[tuple[float, float]], bad: Array | None = None
+    ) -> Array:
         """Distance [m] from each of ``points`` (k, >= 2) (body frame) to the nearest of
-        the non-empty ``refused_xy`` (odometry frame)."""
-        bad = self._odometry.odometry_to_body_xy(np.array(refused_xy))
+        the non-empty ``refused_xy`` (odometry frame), or of ``bad`` (body frame) when
+        given."""
+        if bad is None:
+            bad = self._odometry.odometry_to_body_xy(np.array(refused_xy))
         near: Array = np.min(
             np.hypot(points[:, None, 0] - bad[None, :, 0], points[:, None, 1] - bad[None, :, 1]),
             axis=1,
@@ -186,11 +193,35 @@ class FootholdSearch:
         felt holes do not move it off the intended point (no memory, or none near)."""
         if not (self._config.hole_memory and self.felt_holes):
             return None
-        known = self.candidates(leg, intended, [])
+        holes = self._felt_holes_body()
+        # The pattern's first point is the intended point itself: when it is inside the
+        # workspace and far from every felt hole, it comes first (as _candidates finds).
+        if self._inside(leg, intended[None, :])[0]:
+            near = np.min(np.hypot(intended[0] - holes[:, 0], intended[1] - holes[:, 1]))
+            if near > PREFERRED_CLEARANCE_SHARE * self._config.hole_clearance:
+                return intended.copy()
+        known = self._candidates(leg, intended, list(self.felt_holes), holes)
+        if not len(known):
+            known = self._candidates(leg, intended, [])
         return known[0] if len(known) else None
 
+    def _felt_holes_body(self) -> Array:
+        """The felt holes (k, 2) [m] in the body frame."""
+        felt = tuple(self.felt_holes)
+        pose = self._odometry.pose.tobytes()
+        cached = self._holes_in_body
+        if cached is None or cached[0] != felt or cached[1] != pose:
+            holes = self._odometry.odometry_to_body_xy(np.array(felt))
+            cached = (felt, pose, holes)
+            self._holes_in_body = cached
+        return cached[2]
+
     def _candidates(
-        self, leg: int, intended: Array, refused_xy: list[tuple[float, float]]
+        self,
+        leg: int,
+        intended: Array,
+        refused_xy: list[tuple[float, float]],
+        refused_in_body: Array | None = None,
     ) -> Array:
         pts = np.empty((len(self._pattern), 3))
         pts[:, :2] = intended[:2] + self._pattern
@@ -199,7 +230,7 @@ class FootholdSearch:
         if not refused_xy:
             chosen: Array = pts[ok]
             return chosen
-        near = self._nearest_refused(pts, refused_xy)
+        near = self._nearest_refused(pts, refused_xy, refused_in_body)
         # A refused spot says the ground is likely missing around it too: candidates farther
         # than twice the clearance come first, then those merely clear of it.
         clearance = self._config.hole_clearance
