@@ -14,7 +14,8 @@ _COUNTS = {"search_rings": 1, "swing_budget_refusals": 1, "catch_budget": 1, "ho
 #: Number fields that may be 0, with the unit their message names; every other number
 #: field must be > 0.
 _NON_NEGATIVE = {"duty_delay": "", "min_step": "", "lag_tolerance": "", "contact_off_time": "",
-                 "return_rest_time": "", "press_depth": "", "stability_margin": "m",
+                 "return_rest_time": "", "press_depth": "", "sink_depth": "",
+                 "stability_margin": "m",
                  "min_margin": "m"}
 #: Fields checked together by :func:`~freegait.controller.periodic.validate_gait`.
 _GAIT_FIELDS = ("gait", "duty_factor")
@@ -77,6 +78,9 @@ class ControllerConfig:
             knows only its own).
         press_depth: a supporting foot whose contact is off is pushed down by up to this
             much [m] over ``contact_loss_time`` to find the ground again (0: never).
+        sink_depth: a supporting foot that sensed contact and sank this much [m] below the
+            other feet that sense it, along gravity, since it touched down has lost its
+            foothold (it slid into a hole along its wall) and steps again (0: never judged).
         contact_off_time: a foot's contact counts as lost only once its sensor has been off
             this long [s] (hysteresis against touch-down bounces and flicker).
         progress_window: a deadlock is this long [s] a window with no completed step and
@@ -109,6 +113,7 @@ class ControllerConfig:
     hole_clearance: float = 0.02
     contact_loss_time: float = 0.3
     press_depth: float = 0.03
+    sink_depth: float = 0.03
     hole_memory: int = 32
     catch_time: float = 0.02
     tip_rate: float = 0.3

@@ -40,6 +40,12 @@ class LostFootholdReflex:
     nominal swings): that swing is aborted to its lift-off point so that the lost leg's
     turn comes.
 
+    A foot can also lose its foothold with its sensor on: landed on a hole's rim, it slides
+    in along the wall, touching it. Feet that stand on the ground keep their heights along
+    gravity relative to each other whatever the body does, so a supporting foot that sank
+    ``sink_depth`` below the other feet that sense contact since it touched down (tick by
+    tick, against their median) has lost its foothold at once; it is not pressed down.
+
     Attributes:
         resteps: re-steps since reset.
     """
@@ -52,12 +58,34 @@ class LostFootholdReflex:
         self._bottom_z = bottom_z
         self._lost_since: list[float | None] = [None] * len(neighbours)
         self._pressed = np.zeros(len(neighbours))
+        # Each supporting foot's height [m] along gravity last tick (NaN: not supporting),
+        # how far it sank against the feet that sense contact, and which sank too far.
+        self._height = np.full(len(neighbours), np.nan)
+        self._sunk = np.zeros(len(neighbours))
+        self.sinking = np.zeros(len(neighbours), dtype=bool)
         self.resteps = 0
 
     def reset(self) -> None:
         self._lost_since = [None] * len(self._neighbours)
         self._pressed[:] = 0.0
+        self._height[:] = np.nan
+        self._sunk[:] = 0.0
+        self.sinking[:] = False
         self.resteps = 0
+
+    def _judge_sinking(self, legs: Legs, contact: NDArray[np.bool_], up: Array) -> None:
+        """Accumulate each supporting foot's height change since last tick against the
+        median change of the supporting feet that sense contact (``up``: the unit vertical
+        in the body frame); a foot pressed down last tick was recorded after the press."""
+        height = legs.feet @ up
+        planted = legs.stance & ~np.isnan(self._height)
+        felt = planted & contact
+        if int(np.count_nonzero(felt)) >= 2:
+            change = height - self._height
+            self._sunk[planted] += change[planted] - float(np.median(change[felt]))
+        self._sunk[~legs.stance] = 0.0
+        self.sinking &= legs.stance
+        self.sinking |= legs.stance & (self._sunk < -self._config.sink_depth)
 
     def _press(self, leg: int, legs: Legs, dt: float, tipping: bool) -> None:
         """Push an unfelt supporting foot down toward the ground it lost; by ``press_depth``
@@ -94,11 +122,18 @@ class LostFootholdReflex:
         lift: Callable[[int], None],
         abort: Callable[[int], None],
         stable_without: Callable[[int], bool] = lambda leg: True,
+        gravity: Array | None = None,
     ) -> None:
         """Press unfelt supporting feet down; re-step lost footholds through ``lift``
         (aborting failing neighbours' swings through ``abort``) when the robot stays
         stable without them (``stable_without``); then judge ``legs.sensed`` and
-        ``legs.bearing``."""
+        ``legs.bearing``. ``gravity`` (body frame) lets sinking feet be judged."""
+        up = None
+        if gravity is not None and self._config.sink_depth > 0.0:
+            up = -gravity / np.linalg.norm(gravity)
+            self._judge_sinking(legs, contact, up)
+            if self.sinking.any():
+                contact = contact & ~self.sinking
         tipping = int(np.count_nonzero(legs.stance & contact)) < MIN_SUPPORT
         for leg in range(legs.n):
             if not legs.stance[leg]:
@@ -106,9 +141,15 @@ class LostFootholdReflex:
             if not legs.stance[leg] or contact[leg]:
                 self._lost_since[leg] = None
                 continue
+            if self.sinking[leg]:
+                if self._lost_since[leg] is None:
+                    self._lost_since[leg] = t - self._config.contact_loss_time
+                continue
             if self._lost_since[leg] is None:
                 self._lost_since[leg] = t
             self._press(leg, legs, dt, tipping)
+        if up is not None:
+            self._height = np.where(legs.stance, legs.feet @ up, np.nan)
         for leg in self.lost(t):
             if not legs.stance[leg] or legs.stance.sum() <= MIN_SUPPORT:
                 continue
