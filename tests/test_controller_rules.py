@@ -514,6 +514,43 @@ def test_a_supporting_foot_that_does_not_bear_does_not_freeze_the_body() -> None
     assert not feasible()
 
 
+def test_while_a_swing_searches_the_body_keeps_the_stability_margin() -> None:
+    # Five feet support and the sixth swings. A body step that leaves a static margin
+    # between min_margin and stability_margin is taken while the swing is a plain one, and
+    # refused once the ground has refused it (a search can last seconds).
+    from freegait.controller.body import BodyMotion
+    from freegait.stability import static_margin
+
+    refs = ROBOT.references_in_body
+    body = BodyMotion(CFG, refs, ROBOT.workspaces, ROBOT.characteristic_length)
+    legs = Legs(refs.copy())
+    search = _search()
+    legs.swings[0] = _swing(search)
+    for mask in (legs.stance, legs.sensed, legs.bearing):
+        mask[0] = False
+    gravity = np.array([0.0, 0.0, -1.0])
+    support = legs.feet[legs.stance]
+    toward = refs[0, :2] / np.hypot(*refs[0, :2])  # toward the lifted foot
+    # The centre of mass 3 cm inside the support's edge on that side, and a body step of
+    # 1.5 cm toward it (the feet move the other way).
+    offsets = np.linspace(0.0, 0.2, 4001)
+    inside = [static_margin(np.append(o * toward, 0.0), support, gravity) for o in offsets]
+    com = np.append(offsets[np.argmin(np.abs(np.array(inside) - 0.03))] * toward, 0.0)
+    step = np.eye(4)
+    step[:2, 3] = -0.015 * toward
+    margin = static_margin(com, support, gravity)
+    after = static_margin(com, support + step[:3, 3], gravity)
+    assert margin > CFG.stability_margin > after > CFG.min_margin
+
+    def feasible() -> bool:
+        return body._feasible(step, body._tick(legs, legs.feet[legs.bearing], gravity, com))
+
+    assert feasible()
+    search.refuse(0, legs.swings[0], legs.swings[0].target)
+    assert legs.swings[0].retries == 1
+    assert not feasible()
+
+
 def test_a_foot_that_does_not_bear_is_held_inside_its_workspace_as_the_body_moves() -> None:
     controller = FreeGaitController(ROBOT, CFG)
     legs = controller._legs

@@ -78,6 +78,7 @@ class _Tick:
     all_feet: Array | None
     stance: NDArray[np.bool_]
     loose: list[bool]
+    margin_floor: float
 
 
 def _excess(feet: Array, faces: _Faces, loose: list[bool]) -> list[float]:
@@ -279,7 +280,17 @@ class BodyMotion:
             all_feet=None if subset else legs.feet,
             stance=stance,
             loose=loose,
+            margin_floor=self._margin_floor(legs),
         )
+
+    def _margin_floor(self, legs: Legs) -> float:
+        """The least static margin [m] a body step may leave: ``min_margin``, or
+        ``stability_margin`` while a swing searches among holes (refused, or a re-step):
+        such a swing can last seconds, and a body walking on toward the edge of the
+        support the whole time tips over it in physics."""
+        cfg = self._config
+        searching = any(w.retries > 0 or not w.liftoff_bears for w in legs.swings.values())
+        return cfg.stability_margin if searching else cfg.min_margin
 
     def _feasible(self, transform: Array, tick: _Tick) -> bool:
         """No supporting foot leaves its workspace and the robot stays statically stable.
@@ -299,7 +310,7 @@ class BodyMotion:
             everyone[tick.stance] = moved
             bearing_feet = everyone[tick.bearing]
         margin = static_margin(tick.com, bearing_feet, transform[:3, :3] @ tick.gravity)
-        return margin >= self._config.min_margin or margin >= tick.margin_before - 1e-12
+        return margin >= tick.margin_floor or margin >= tick.margin_before - 1e-12
 
     def _path_return(
         self, dt: float, odometry: Odometry, plan: CommandPlan

@@ -43,7 +43,8 @@ class ControllerConfig:
             the stroke; 0 is the paper's strict rule (see docs/controller.md).
         stability_margin: static margin [m] the remaining support must keep for a leg to lift.
         min_margin: the body never moves to a pose whose static margin is below this [m]
-            unless the move raises the margin.
+            unless the move raises the margin (``stability_margin`` while a swing searches
+            among holes).
         min_step: a leg steps only if its foothold would move by at least this [m].
         body_height: height [m] of the body over the ground; ``None`` = the robot's reference.
         height_rate: largest rate [m/s] of body height changes.
