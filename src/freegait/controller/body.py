@@ -289,7 +289,7 @@ class BodyMotion:
         such a swing can last seconds, and a body walking on toward the edge of the
         support the whole time tips over it in physics."""
         cfg = self._config
-        searching = any(w.retries > 0 or not w.liftoff_bears for w in legs.swings.values())
+        searching = any(w.searching for w in legs.swings.values())
         return cfg.stability_margin if searching else cfg.min_margin
 
     def _feasible(self, transform: Array, tick: _Tick) -> bool:

@@ -221,7 +221,7 @@ class FreeGaitController:
             t, dt, legs, contact, self._restep, self._abort,
             lambda leg: self._sensed_margin(_without(legs.stance, leg), com, gravity)
             >= self.config.min_margin,
-            gravity,
+            gravity=gravity,
         )
         attitude = np.array([sensors.roll, sensors.pitch])
         tilt = self._body.commanded_tilt

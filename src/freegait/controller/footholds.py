@@ -196,13 +196,12 @@ class FootholdSearch:
         holes = self._felt_holes_body()
         # The pattern's first point is the intended point itself: when it is inside the
         # workspace and far from every felt hole, it comes first (as _candidates finds).
-        if self._inside(leg, intended[None, :])[0]:
-            near = np.min(np.hypot(intended[0] - holes[:, 0], intended[1] - holes[:, 1]))
+        point = intended[None, :]
+        if self._inside(leg, point)[0]:
+            near = self._nearest_refused(point, [], holes)[0]
             if near > PREFERRED_CLEARANCE_SHARE * self._config.hole_clearance:
                 return intended.copy()
-        known = self._candidates(leg, intended, list(self.felt_holes), holes)
-        if not len(known):
-            known = self._candidates(leg, intended, [])
+        known = self.candidates(leg, intended, [])
         return known[0] if len(known) else None
 
     def _felt_holes_body(self) -> Array:
@@ -217,11 +216,7 @@ class FootholdSearch:
         return cached[2]
 
     def _candidates(
-        self,
-        leg: int,
-        intended: Array,
-        refused_xy: list[tuple[float, float]],
-        refused_in_body: Array | None = None,
+        self, leg: int, intended: Array, refused_xy: list[tuple[float, float]]
     ) -> Array:
         pts = np.empty((len(self._pattern), 3))
         pts[:, :2] = intended[:2] + self._pattern
@@ -230,7 +225,7 @@ class FootholdSearch:
         if not refused_xy:
             chosen: Array = pts[ok]
             return chosen
-        near = self._nearest_refused(pts, refused_xy, refused_in_body)
+        near = self._nearest_refused(pts, refused_xy)
         # A refused spot says the ground is likely missing around it too: candidates farther
         # than twice the clearance come first, then those merely clear of it.
         clearance = self._config.hole_clearance

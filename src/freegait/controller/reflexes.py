@@ -44,7 +44,8 @@ class LostFootholdReflex:
     in along the wall, touching it. Feet that stand on the ground keep their heights along
     gravity relative to each other whatever the body does, so a supporting foot that sank
     ``sink_depth`` below the other feet that sense contact since it touched down (tick by
-    tick, against their median) has lost its foothold at once; it is not pressed down.
+    tick, against their median) has lost its foothold at once, and so has a foot with its
+    sensor off that goes down as far (no ground holds it); neither is pressed down.
 
     Attributes:
         resteps: re-steps since reset.

@@ -100,7 +100,7 @@ class FreeStepRule:
         tolerance = cfg.lag_tolerance * stroke
         searching = np.zeros(len(lags), dtype=bool)
         for leg, swing in legs.swings.items():
-            searching[leg] = swing.retries > 0 or not swing.liftoff_bears
+            searching[leg] = swing.searching
         resting = self.resting(t) & legs.stance
         searching |= resting
         allowed = neighbour_winners(

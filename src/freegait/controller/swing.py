@@ -142,6 +142,12 @@ class Swing:
         if self.in_hole():
             self.foot[:2] = transform_points(feet_transform, self.foot)[:2]
 
+    @property
+    def searching(self) -> bool:
+        """The swing searches among holes: the ground refused it, or it is a re-step with
+        no lift-off point to go back to."""
+        return self.retries > 0 or not self.liftoff_bears
+
     def in_hole(self) -> bool:
         """The foot is below any ground it expected, going down or climbing out."""
         vertical = self.phase is SwingPhase.LOWER or (
