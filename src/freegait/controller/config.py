@@ -14,7 +14,7 @@ _COUNTS = {"search_rings": 1, "swing_budget_refusals": 1, "catch_budget": 1, "ho
 #: Number fields that may be 0, with the unit their message names; every other number
 #: field must be > 0.
 _NON_NEGATIVE = {"duty_delay": "", "min_step": "", "lag_tolerance": "", "contact_off_time": "",
-                 "return_rest_time": "", "press_depth": "", "sink_depth": "",
+                 "return_rest_time": "", "press_depth": "", "sink_depth": "", "probe_depth": "",
                  "stability_margin": "m",
                  "min_margin": "m"}
 #: Fields checked together by :func:`~freegait.controller.periodic.validate_gait`.
@@ -82,6 +82,12 @@ class ControllerConfig:
         sink_depth: a supporting foot that sensed contact and sank this much [m] below the
             other feet that sense it, along gravity, since it touched down has lost its
             foothold (it slid into a hole along its wall) and steps again (0: never judged).
+        probe_depth: after a refusal, the next footholds are probed only this far [m] below
+            the ground the foot left (its reference height if that is lower) instead of down
+            to the workspace's bottom: it is among holes, and a shorter probe finds the next
+            hole sooner (0, the default: every attempt goes down to the bottom; see
+            docs/controller.md for why it is off). The first attempt of a swing always goes
+            down to the bottom, so a step down is still found.
         contact_off_time: a foot's contact counts as lost only once its sensor has been off
             this long [s] (hysteresis against touch-down bounces and flicker).
         progress_window: a deadlock is this long [s] a window with no completed step and
@@ -115,6 +121,7 @@ class ControllerConfig:
     contact_loss_time: float = 0.3
     press_depth: float = 0.03
     sink_depth: float = 0.03
+    probe_depth: float = 0.0
     hole_memory: int = 32
     catch_time: float = 0.02
     tip_rate: float = 0.3

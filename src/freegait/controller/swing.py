@@ -4,7 +4,8 @@ A swing has three phases, all in the body frame: LIFT straight up to the apex, T
 horizontally to the target above the chosen foothold, LOWER straight down until the foot
 senses contact. A foot that reaches the bottom of its workspace without contact has found
 no support there (a hole, a forbidden cell): it is lifted again and sent to the next
-candidate around the intended AEP. Every swing ends: when its candidates or its budget (time,
+candidate around the intended AEP, which it probes only ``probe_depth`` below the ground
+it left. Every swing ends: when its candidates or its budget (time,
 refusals) run out, the foot returns to where it lifted off, the one point known to bear it.
 """
 
@@ -91,6 +92,9 @@ class Swing:
         liftoff_bears: the lift-off point is known to bear; false for a re-step of a lost
             foothold and once the ground refused the lift-off point: such a swing has
             nowhere to go back to and searches on until it lands.
+        reference_z: the leg's reference height [m] (body frame).
+        probe_depth: how far [m] a retry goes below the ground it left (or its reference
+            height, if lower) before it is refused; 0: down to the workspace's bottom.
     """
 
     foot: Array
@@ -108,6 +112,8 @@ class Swing:
     catches: int = 0
     aborting: bool = False
     liftoff_bears: bool = True
+    reference_z: float = 0.0
+    probe_depth: float = 0.0
 
     def set_phase(self, phase: SwingPhase) -> None:
         self.phase = phase
@@ -141,6 +147,15 @@ class Swing:
         self.liftoff = transform_points(feet_transform, self.liftoff)
         if self.in_hole():
             self.foot[:2] = transform_points(feet_transform, self.foot)[:2]
+
+    def bottom_z(self, workspace_bottom: float) -> float:
+        """Lowest height [m] (body frame) this attempt goes down to: ``workspace_bottom``,
+        or for a retry ``probe_depth`` below the ground the foot left (its reference height,
+        if lower), never below ``workspace_bottom``."""
+        if not self.retrying or self.probe_depth <= 0.0:
+            return workspace_bottom
+        ground = min(float(self.liftoff[2]), self.reference_z)
+        return max(workspace_bottom, ground - self.probe_depth)
 
     @property
     def searching(self) -> bool:
@@ -200,7 +215,8 @@ class SwingLimits:
 def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
     """Move a swing foot by one tick.
 
-    Returns True when the foot has stood a whole tick at the bottom of its workspace without
+    Returns True when the foot has stood a whole tick at the bottom of its attempt
+    (:meth:`Swing.bottom_z`: the workspace's bottom, or a retry's shallower probe) without
     sensing contact: the ground refused it.
     """
     foot = swing.foot
@@ -209,7 +225,7 @@ def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
     swing.phase_time += dt
     # Plain floats (the same operations as on the array), written back at the end.
     fx, fy, fz = foot.tolist()
-    bottom = limits.bottom_z_list[leg]
+    bottom = swing.bottom_z(limits.bottom_z_list[leg])
     if swing.phase is SwingPhase.LIFT:
         fz = min(fz + limits.vertical_speed * dt, swing.apex_z)
         if fz >= swing.apex_z - 1e-9:
