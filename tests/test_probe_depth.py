@@ -86,25 +86,24 @@ def test_a_shallow_probe_is_quicker_than_one_to_the_bottom() -> None:
     assert ticks[0.0] - ticks[PROBE] == pytest.approx(shorter, abs=2)
 
 
-def test_the_probe_never_goes_below_the_workspace() -> None:
-    cfg = replace(ControllerConfig(), probe_depth=0.5)
+def _retry_lowest(cfg: ControllerConfig) -> float:
+    """The lowest point [m] of the retry after one refusal, from the reference stance."""
     search = _search(cfg)
     refs = ROBOT.references_in_body
     swing = search.start_swing(0, refs[0].copy(), refs[0] + np.array([0.03, 0.0, 0.0]))
     _lowest_point(swing)
     search.refuse(0, swing, swing.foot)
-    lowest, _ = _lowest_point(swing)
+    return _lowest_point(swing)[0]
+
+
+def test_the_probe_never_goes_below_the_workspace() -> None:
+    lowest = _retry_lowest(ControllerConfig(probe_depth=0.5))
     assert lowest == pytest.approx(BOTTOM[0], abs=1e-12)
 
 
 def test_probing_is_off_by_default() -> None:
-    search = _search(ControllerConfig())
-    refs = ROBOT.references_in_body
-    swing = search.start_swing(0, refs[0].copy(), refs[0] + np.array([0.03, 0.0, 0.0]))
-    _lowest_point(swing)
-    search.refuse(0, swing, swing.foot)
-    lowest, _ = _lowest_point(swing)
-    assert lowest == pytest.approx(BOTTOM[0], abs=1e-12)
+    assert _retry_lowest(ControllerConfig()) == pytest.approx(BOTTOM[0], abs=1e-12)
+    assert _retry_lowest(ControllerConfig(probe_depth=PROBE)) > BOTTOM[0] + 0.005
 
 
 def test_a_negative_probe_depth_is_refused() -> None:
