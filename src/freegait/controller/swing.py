@@ -4,8 +4,8 @@ A swing has three phases, all in the body frame: LIFT straight up to the apex, T
 horizontally to the target above the chosen foothold, LOWER straight down until the foot
 senses contact. A foot that reaches the bottom of its workspace without contact has found
 no support there (a hole, a forbidden cell): it is lifted again and sent to the next
-candidate around the intended AEP, which it probes only ``probe_depth`` below the ground
-it left. Every swing ends: when its candidates or its budget (time,
+candidate around the intended AEP (with ``probe_depth`` set, only that far below the
+ground it left). Every swing ends: when its candidates or its budget (time,
 refusals) run out, the foot returns to where it lifted off, the one point known to bear it.
 """
 
