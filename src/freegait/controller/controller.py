@@ -134,6 +134,8 @@ class FreeGaitController:
             horizontal_speed=nominal / (TRANSFER_SHARE * cfg.swing_time),
             bottom_z=self._ws.centre[:, 2] - self._ws.z_below + BOTTOM_MARGIN_M,
             top_z=self._ws.centre[:, 2] + self._ws.z_above - TOP_MARGIN_M,
+            reference_z=refs[:, 2],
+            probe_depth=cfg.probe_depth,
         )
         self._odometry = Odometry()
         self._footholds = FootholdSearch(cfg, refs, self._ws, self._limits.top_z, self._odometry)

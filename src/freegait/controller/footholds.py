@@ -110,8 +110,6 @@ class FootholdSearch:
             intended=intended,
             candidates=self.candidates(leg, intended, []),
             apex_z=apex,
-            reference_z=float(self._refs[leg, 2]),
-            probe_depth=self._config.probe_depth,
         )
 
     def retarget(self, leg: int, swing: Swing, intended: Array) -> None:

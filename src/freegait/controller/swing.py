@@ -92,9 +92,6 @@ class Swing:
         liftoff_bears: the lift-off point is known to bear; false for a re-step of a lost
             foothold and once the ground refused the lift-off point: such a swing has
             nowhere to go back to and searches on until it lands.
-        reference_z: the leg's reference height [m] (body frame).
-        probe_depth: how far [m] a retry goes below the ground it left (or its reference
-            height, if lower) before it is refused; 0: down to the workspace's bottom.
     """
 
     foot: Array
@@ -112,8 +109,6 @@ class Swing:
     catches: int = 0
     aborting: bool = False
     liftoff_bears: bool = True
-    reference_z: float = 0.0
-    probe_depth: float = 0.0
 
     def set_phase(self, phase: SwingPhase) -> None:
         self.phase = phase
@@ -148,15 +143,6 @@ class Swing:
         if self.in_hole():
             self.foot[:2] = transform_points(feet_transform, self.foot)[:2]
 
-    def bottom_z(self, workspace_bottom: float) -> float:
-        """Lowest height [m] (body frame) this attempt goes down to: ``workspace_bottom``,
-        or for a retry ``probe_depth`` below the ground the foot left (its reference height,
-        if lower), never below ``workspace_bottom``."""
-        if not self.retrying or self.probe_depth <= 0.0:
-            return workspace_bottom
-        ground = min(float(self.liftoff[2]), self.reference_z)
-        return max(workspace_bottom, ground - self.probe_depth)
-
     @property
     def searching(self) -> bool:
         """The swing searches among holes: the ground refused it, or it is a re-step with
@@ -186,6 +172,9 @@ class SwingLimits:
         horizontal_speed: least transfer speed [m/s] (a nominal stroke over the transfer).
         bottom_z: (n,) lowest foot height [m] of each workspace (body frame).
         top_z: (n,) highest foot height [m] of each workspace.
+        reference_z: (n,) reference foot heights [m] (body frame).
+        probe_depth: how far [m] a retry goes below the ground its foot left (or its
+            reference height, if lower) before it is refused; 0: down to the bottom.
     """
 
     swing_time: float
@@ -193,11 +182,28 @@ class SwingLimits:
     horizontal_speed: float
     bottom_z: Array
     top_z: Array
+    reference_z: Array
+    probe_depth: float = 0.0
 
     @cached_property
     def bottom_z_list(self) -> list[float]:
         """:attr:`bottom_z` as plain floats."""
         return [float(z) for z in self.bottom_z]
+
+    @cached_property
+    def reference_z_list(self) -> list[float]:
+        """:attr:`reference_z` as plain floats."""
+        return [float(z) for z in self.reference_z]
+
+    def floor_z(self, swing: Swing, leg: int) -> float:
+        """Lowest height [m] (body frame) the current attempt of ``leg``'s swing goes down
+        to: the workspace's bottom, or for a retry ``probe_depth`` below the ground the foot
+        left (its reference height, if lower), never below the workspace's bottom."""
+        bottom = self.bottom_z_list[leg]
+        if not swing.retrying or self.probe_depth <= 0.0:
+            return bottom
+        ground = min(float(swing.liftoff[2]), self.reference_z_list[leg])
+        return max(bottom, ground - self.probe_depth)
 
     @property
     def xy_start(self) -> float:
@@ -216,7 +222,7 @@ def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
     """Move a swing foot by one tick.
 
     Returns True when the foot has stood a whole tick at the bottom of its attempt
-    (:meth:`Swing.bottom_z`: the workspace's bottom, or a retry's shallower probe) without
+    (:meth:`SwingLimits.floor_z`: the workspace's bottom, or a retry's shallower probe) without
     sensing contact: the ground refused it.
     """
     foot = swing.foot
@@ -225,7 +231,7 @@ def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
     swing.phase_time += dt
     # Plain floats (the same operations as on the array), written back at the end.
     fx, fy, fz = foot.tolist()
-    bottom = swing.bottom_z(limits.bottom_z_list[leg])
+    bottom = limits.floor_z(swing, leg)
     if swing.phase is SwingPhase.LIFT:
         fz = min(fz + limits.vertical_speed * dt, swing.apex_z)
         if fz >= swing.apex_z - 1e-9:
