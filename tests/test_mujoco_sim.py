@@ -272,11 +272,12 @@ def test_tripod_stance_and_swing_contact():
     assert np.all(sim.observe().contact)
 
 
-def test_gyro_yaw_rate_matches_the_body_yaw_change():
+def test_gyro_yaw_rate_is_the_mean_rate_over_the_tick():
     robot = builtin_robot("hexapod")
     sim = MujocoSimulator(robot, make_terrain("flat"), region=SMALL)
     sim.reset(robot.references_in_body)
-    yaws, rates = [], []
+    yaws = [matrix_to_rpy(sim.truth().body_to_world[:3, :3])[2]]
+    rates, samples = [], []
     for k in range(150):
         # Feet targets rotated about the body's vertical: the body yaws back and forth.
         a = 0.15 * math.sin(2 * math.pi * k * sim.dt)
@@ -286,11 +287,16 @@ def test_gyro_yaw_rate_matches_the_body_yaw_change():
         sim.step()
         yaws.append(matrix_to_rpy(sim.truth().body_to_world[:3, :3])[2])
         rates.append(sim.observe().yaw_rate)
-    # Central differences of the true yaw against the gyro's reading at the middle tick.
-    fd = (np.array(yaws[2:]) - np.array(yaws[:-2])) / (2 * sim.dt)
-    mid = np.array(rates[1:-1])
-    assert np.max(np.abs(mid)) > 0.3
-    assert np.max(np.abs(fd - mid)) < 0.05 * np.max(np.abs(mid))
+        samples.append(sim._vertical_rate())  # the gyro's last sample alone
+    # The yaw change over each tick against the reading after it: the mean rate is the
+    # change (1e-6 rad/s measured); a single sample a tick is off by ~0.1 rad/s (the
+    # servos' tick-locked ripple).
+    change = np.diff(yaws) / sim.dt
+    rates_a, samples_a = np.array(rates), np.array(samples)
+    assert np.max(np.abs(rates_a)) > 0.3
+    mean_error = np.max(np.abs(change - rates_a))
+    assert mean_error < 1e-3 * np.max(np.abs(rates_a))
+    assert mean_error < 0.05 * np.max(np.abs(change - samples_a))
 
 
 @pytest.mark.parametrize("kind", ["rough", "forbidden_cells", "slope", "steps", "flat"])

@@ -79,6 +79,7 @@ class MujocoSimulator:
         self._loaded_at = np.full(robot.n_legs, -math.inf)
         self._action: Action | None = None
         self._reset_done = False
+        self._yaw_rate = 0.0  # [rad/s] the gyro's mean vertical rate over the last tick
 
     def _set_options(self, opts: MujocoOptions) -> None:
         """The ``[mujoco]`` options this simulator reads every tick, as attributes."""
@@ -144,13 +145,15 @@ class MujocoSimulator:
         self._loaded_at = np.full(self.robot.n_legs, -math.inf)
         self._note_loads()
         self._action = None
+        self._yaw_rate = self._vertical_rate()
         self._fall = FallLatch(FALL_CLEAR_S)
         self._fallen = self._fall.update(self.fallen(), 0.0)
         self._reset_done = True
 
     def observe(self) -> Sensors:
         """Sensor readings: encoders -> FK, touch sensors -> contact, IMU -> roll, pitch and
-        the gyro's rate about the world vertical (body rates rotated by the IMU attitude)."""
+        the gyro's rate about the world vertical, averaged over the last tick's physics
+        steps (docs/mujoco.md, "Sensing and acting")."""
         self._require_reset()
         d = self.data
         q = d.sensordata[self._jpos_adr].reshape(-1, 3)
@@ -159,15 +162,24 @@ class MujocoSimulator:
         mat = np.empty(9)
         mujoco.mju_quat2Mat(mat, quat / np.linalg.norm(quat))
         roll, pitch, _ = matrix_to_rpy(mat.reshape(3, 3))
-        wx, wy, wz = d.sensordata[self._gyro_adr:self._gyro_adr + 3].tolist()
         return Sensors(
             time=float(d.time),
             feet_in_body=self.robot.fk(q),
             contact=touch > self.contact_threshold,
             roll=roll,
             pitch=pitch,
-            yaw_rate=float(mat[6] * wx + mat[7] * wy + mat[8] * wz),
+            yaw_rate=self._yaw_rate,
         )
+
+    def _vertical_rate(self) -> float:
+        """The gyro's body rates [rad/s] turned to the world vertical by the IMU attitude:
+        the third row of the attitude matrix (body to world) dotted with the rates."""
+        d = self.data
+        quat = d.sensordata[self._quat_adr:self._quat_adr + 4]
+        mat = np.empty(9)
+        mujoco.mju_quat2Mat(mat, quat / np.linalg.norm(quat))
+        wx, wy, wz = d.sensordata[self._gyro_adr:self._gyro_adr + 3].tolist()
+        return float(mat[6] * wx + mat[7] * wy + mat[8] * wz)
 
     def apply(self, action: Action) -> None:
         """Set the servo targets to ``action.joints`` (clipped to the joint limits)."""
@@ -184,8 +196,14 @@ class MujocoSimulator:
         """Advance ``control_dt``: ``control_dt / physics_dt`` MuJoCo steps."""
         self._require_reset()
         m, d = self.model, self.data
+        # The gyro is read at every physics step and averaged over the tick, as an IMU's
+        # decimation filter does: one sample per tick aliases the servos' tick-locked ripple
+        # into a bias of the yaw (docs/mujoco.md).
+        rate = 0.0
         for _ in range(self.n_substeps):
             mujoco.mj_step(m, d)
+            rate += self._vertical_rate()
+        self._yaw_rate = rate / self.n_substeps
         if not np.all(np.isfinite(d.qpos)):
             raise SimulationError(f"MuJoCo state diverged at t = {d.time:.3f} s")
         self._note_loads()
