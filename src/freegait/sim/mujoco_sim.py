@@ -158,10 +158,7 @@ class MujocoSimulator:
         d = self.data
         q = d.sensordata[self._jpos_adr].reshape(-1, 3)
         touch = d.sensordata[self._touch_adr]
-        quat = d.sensordata[self._quat_adr:self._quat_adr + 4]
-        mat = np.empty(9)
-        mujoco.mju_quat2Mat(mat, quat / np.linalg.norm(quat))
-        roll, pitch, _ = matrix_to_rpy(mat.reshape(3, 3))
+        roll, pitch, _ = matrix_to_rpy(self._imu_attitude().reshape(3, 3))
         return Sensors(
             time=float(d.time),
             feet_in_body=self.robot.fk(q),
@@ -171,14 +168,18 @@ class MujocoSimulator:
             yaw_rate=self._yaw_rate,
         )
 
+    def _imu_attitude(self) -> Array:
+        """The IMU's attitude matrix (body to world), row-major as 9 numbers."""
+        quat = self.data.sensordata[self._quat_adr:self._quat_adr + 4]
+        mat = np.empty(9)
+        mujoco.mju_quat2Mat(mat, quat / np.linalg.norm(quat))
+        return mat
+
     def _vertical_rate(self) -> float:
         """The gyro's body rates [rad/s] turned to the world vertical by the IMU attitude:
         the third row of the attitude matrix (body to world) dotted with the rates."""
-        d = self.data
-        quat = d.sensordata[self._quat_adr:self._quat_adr + 4]
-        mat = np.empty(9)
-        mujoco.mju_quat2Mat(mat, quat / np.linalg.norm(quat))
-        wx, wy, wz = d.sensordata[self._gyro_adr:self._gyro_adr + 3].tolist()
+        mat = self._imu_attitude()
+        wx, wy, wz = self.data.sensordata[self._gyro_adr:self._gyro_adr + 3].tolist()
         return float(mat[6] * wx + mat[7] * wy + mat[8] * wz)
 
     def apply(self, action: Action) -> None:
