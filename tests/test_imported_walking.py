@@ -15,7 +15,6 @@ from freegait.run import run_episode
 from freegait.scenario import scenario_from_dict
 
 ROOT = Path(__file__).parents[1]
-PHANTOMX = ROOT.parent / "shared/robots/phantomx/urdf/phantomx.urdf"
 DURATION_S = 4.0
 
 
@@ -32,9 +31,9 @@ def _straight_start(example: str) -> dict:
 
 
 @pytest.mark.parametrize("example", ["phantomx.toml", "mjcf_hexapod.toml"])
-def test_imported_example_walks_straight_in_mujoco(example):
-    if example == "phantomx.toml" and not PHANTOMX.is_file():
-        pytest.fail(f"test data missing: {PHANTOMX}")
+def test_imported_example_walks_straight_in_mujoco(example, request):
+    if example == "phantomx.toml":
+        request.getfixturevalue("phantomx_urdf")  # fails when the test data is missing
     data = _straight_start(example)
     scenario = scenario_from_dict(data, source_path=ROOT / "examples" / example)
     assert scenario.sim == "mujoco"

@@ -138,15 +138,14 @@ def test_bad_parameters_raise_config_error():
 
 
 # ---- imported robots ----------------------------------------------------------------------
-PHANTOMX = Path(__file__).parents[2] / "shared/robots/phantomx/urdf/phantomx.urdf"
 MJCF_HEXAPOD = Path(__file__).parents[1] / "examples/mjcf_hexapod.xml"
 
 
 @pytest.fixture(scope="module")
-def phantomx():
+def phantomx(phantomx_urdf):
     from freegait.robot.loader import resolve_robot
 
-    return resolve_robot(str(PHANTOMX))
+    return resolve_robot(str(phantomx_urdf))
 
 
 def test_imported_model_has_its_masses_meshes_and_servo_limits(phantomx):

@@ -52,21 +52,31 @@ def test_straight_on_flat_ground_near_kinematic_speed():
     assert not m["stalled"]
 
 
-@pytest.mark.parametrize(
-    "command",
-    ["radius = 0.5", "radius = -0.5", "radius = inf\ncrab = 1.5707963267948966"],
-    ids=["arc-left", "arc-right", "crab"],
-)
-def test_arcs_and_crab_track_the_path(command):
-    result = run_episode(_scenario('kind = "flat"', f"[[commands]]\nt = 0.0\n{command}\n"),
-                         progress=False)
-    m = result.metrics
+#: The flat-ground tracking set: straight with crab angles 0, 0.3, ..., 3.0 rad, arcs of
+#: radius 0.4 m and 1.0 m with crab 0.5 rad, and the 0.5 m arcs both ways.
+TRACKING = ([f"radius = inf\ncrab = {0.3 * k:.1f}" for k in range(11)]
+            + ["radius = 0.4\ncrab = 0.5", "radius = 1.0\ncrab = 0.5",
+               "radius = 0.5", "radius = -0.5"])
+
+
+@pytest.mark.parametrize("command", TRACKING, ids=lambda c: c.replace("\n", " "))
+def test_flat_ground_paths_tracked_within_3_cm(command):
+    """The feet's rolling soles taken into account, the body stays on the commanded path:
+    tracking error below 3 cm in 10 s, and heading error below 0.05 rad on the crabs and
+    the crabbed arcs (docs/mujoco.md, "Rolling soles"); with sliding soles oblique crabs
+    drifted to 34-57 mm."""
+    # 10 s at 0.25 m/s in any direction: the ground must reach 2.5 m every way.
+    text = ('duration = 10.0\nsim = "mujoco"\n[terrain]\nkind = "flat"\n'
+            "[mujoco]\nregion = [-4.5, 4.5, -4.5, 4.5]\n"
+            f"[[commands]]\nt = 0.0\n{command}\n")
+    m = run_episode(load_scenario(text), progress=False).metrics
     assert m["falls"] == 0
-    # The goal is 3 cm; with the tick-averaged gyro the arcs at 0.4 m/s reach 28-31 mm
-    # (the strokes come out short of those commanded; docs/mujoco.md, "Path tracking").
-    assert m["tracking_error_max_m"] < 0.035, m["tracking_error_max_m"]
-    assert m["distance_m"] > 1.5
-    if "radius = 0.5" in command or "radius = -0.5" in command:
+    assert not m["stalled"]
+    assert m["tracking_error_max_m"] < 0.03, m["tracking_error_max_m"]
+    assert m["distance_m"] > 1.2
+    if "crab" in command:  # the issue's set; the 0.5 m arcs at full speed reach 0.052 rad
+        assert m["heading_error_max_rad"] < 0.05, m["heading_error_max_rad"]
+    else:
         # 10 s on a 0.5 m circle: well over one radian of turn, to the commanded side.
         sign = 1.0 if "-0.5" not in command else -1.0
         assert sign * m["yaw_change_rad"] > 1.0

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -13,12 +11,10 @@ from freegait.cli import main
 from freegait.robot import builtin_robot
 from freegait.robot.imported import load_description
 
-PHANTOMX = Path(__file__).parents[2] / "shared/robots/phantomx/urdf/phantomx.urdf"
 
-
-def test_inspect_prints_legs_stance_and_writes_the_top_view(tmp_path, capsys):
+def test_inspect_prints_legs_stance_and_writes_the_top_view(tmp_path, capsys, phantomx_urdf):
     png = tmp_path / "top.png"
-    assert main(["robot", "inspect", str(PHANTOMX), "--png", str(png)]) == 0
+    assert main(["robot", "inspect", str(phantomx_urdf), "--png", str(png)]) == 0
     out = capsys.readouterr().out
     assert "legs in ring order: rf lf lm lr rr rm" in out
     assert "joints j_c1_rf, j_thigh_rf, j_tibia_rf" in out

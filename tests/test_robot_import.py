@@ -17,15 +17,12 @@ from freegait.robot.urdf_export import write_urdf  # noqa: E402
 from joint_samples import random_joints  # noqa: E402
 
 ROOT = Path(__file__).parents[1]
-PHANTOMX = Path(__file__).parents[2] / "shared/robots/phantomx/urdf/phantomx.urdf"
 MJCF = ROOT / "examples/mjcf_hexapod.xml"
 
 
 @pytest.fixture(scope="module")
-def phantomx():
-    if not PHANTOMX.is_file():
-        pytest.fail(f"test data missing: {PHANTOMX}")
-    return resolve_robot(str(PHANTOMX))
+def phantomx(phantomx_urdf):
+    return resolve_robot(str(phantomx_urdf))
 
 
 @pytest.fixture(scope="module")
@@ -110,8 +107,8 @@ def test_phantomx_legs_lengths_feet_and_ring(phantomx):
     assert phantomx.total_mass == pytest.approx(0.97559947 + 24 * 0.024357719)
 
 
-def test_phantomx_warnings_once_each(capsys):
-    load_description(PHANTOMX)
+def test_phantomx_warnings_once_each(capsys, phantomx_urdf):
+    load_description(phantomx_urdf)
     err = capsys.readouterr().err.splitlines()
     assert sum("mesh package://phantomx_description/meshes/body.STL not found" in e
                for e in err) == 1
@@ -142,12 +139,10 @@ def test_stance_overrides(tmp_path):
     np.testing.assert_allclose(robot.workspaces.radius, 0.03)
 
 
-def test_phantomx_example_stands_as_its_scenario_says():
+def test_phantomx_example_stands_as_its_scenario_says(phantomx_urdf):
     """examples/phantomx.toml's [robot] overrides reach the robot: every reference foot
     0.14 m under the body and 0.14 m from its mount seen from above, and the rim of its
     workspace cylinder (top, middle, bottom) reachable through the legs' own IK."""
-    if not PHANTOMX.is_file():
-        pytest.fail(f"test data missing: {PHANTOMX}")
     from freegait.scenario import load_scenario
 
     robot = load_scenario(ROOT / "examples/phantomx.toml").build_robot()

@@ -32,7 +32,7 @@ def bench_render(cfg: BenchConfig) -> dict[str, Any]:
     scenario = load_scenario(representative_scenario_text("mujoco", duration, cfg.seed))
     robot = scenario.build_robot()
     sim = make_simulator(scenario, robot, scenario.build_terrain())
-    controller = FreeGaitController(robot, scenario.controller)
+    controller = FreeGaitController(robot, scenario.controller.with_feet(sim.foot_radius))
     sim.reset(scenario.initial_feet(robot))
     controller.reset(sim.observe())
     schedule = scenario.schedule

@@ -76,7 +76,9 @@ class EpisodeStepper:
         self.terrain: Terrain = scenario.build_terrain()
         self.schedule = scenario.schedule
         self.sim = make_simulator(scenario, self.robot, self.terrain)
-        self.controller = FreeGaitController(self.robot, scenario.controller)
+        self.controller = FreeGaitController(
+            self.robot, scenario.controller.with_feet(self.sim.foot_radius)
+        )
         self.ticks = 0
         self.initial_truth = self.reset()
 

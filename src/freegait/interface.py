@@ -113,6 +113,8 @@ class Simulator(Protocol):
 
     robot: RobotModel
     dt: float
+    #: Radius [m] of the robot's sphere feet, centred on the foot points (0: point feet).
+    foot_radius: float
 
     def reset(self, feet_in_body: Array) -> None:
         """Place the robot at the origin, facing +x, its feet at ``feet_in_body`` on the ground."""

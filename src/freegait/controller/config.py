@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 
 from freegait import validation
 from freegait.controller.periodic import validate_gait
@@ -15,7 +15,7 @@ _COUNTS = {"search_rings": 1, "swing_budget_refusals": 1, "catch_budget": 1, "ho
 #: field must be > 0.
 _NON_NEGATIVE = {"duty_delay": "", "min_step": "", "lag_tolerance": "", "contact_off_time": "",
                  "return_rest_time": "", "press_depth": "", "sink_depth": "", "probe_depth": "",
-                 "stability_margin": "m",
+                 "stability_margin": "m", "foot_radius": "m",
                  "min_margin": "m"}
 #: Fields checked together by :func:`~freegait.controller.periodic.validate_gait`.
 _GAIT_FIELDS = ("gait", "duty_factor")
@@ -96,6 +96,10 @@ class ControllerConfig:
             characteristic length times the yaw change) in ``progress_window``.
         use_gyro: integrate the gyro's yaw rate in odometry (when the robot has one), so
             that yaw from slipping feet is seen and corrected.
+        foot_radius: radius [m] of the sphere soles centred on the foot points; a
+            supporting foot's target rolls with its sphere so that the sole does not slide
+            (0: point feet; ``None``: the simulator's feet, 1 cm spheres in MuJoCo and
+            points in the kinematic simulator). Set it to a real robot's sole radius.
     """
 
     speed: float = 0.4
@@ -136,6 +140,7 @@ class ControllerConfig:
     progress_window: float = 2.0
     progress_threshold: float = 0.01
     use_gyro: bool = True
+    foot_radius: float | None = None
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -152,12 +157,17 @@ class ControllerConfig:
     def field_names(cls) -> tuple[str, ...]:
         return tuple(f.name for f in fields(cls))
 
+    def with_feet(self, foot_radius: float) -> ControllerConfig:
+        """This configuration, with ``foot_radius`` [m] (the simulator's feet) where it is
+        ``None``."""
+        return self if self.foot_radius is not None else replace(self, foot_radius=foot_radius)
+
 
 def _check_field(name: str, value: object) -> None:
     """Refuse a bad value of one field with a :class:`ConfigError` naming
     ``controller.<name>`` and what is allowed (values are kept as given)."""
     field = f"controller.{name}"
-    if name in _GAIT_FIELDS or (name == "body_height" and value is None):
+    if name in _GAIT_FIELDS or (name in ("body_height", "foot_radius") and value is None):
         return
     if name == "balance":
         validation.choice(value, field, BALANCE_MODES)

@@ -30,6 +30,7 @@ from freegait.controller.periodic import PeriodicGait
 from freegait.controller.periodic_rule import PeriodicStepRule
 from freegait.controller.plan import CommandPlan, stroke_for
 from freegait.controller.reflexes import MIN_SUPPORT, CatchReflex, LostFootholdReflex
+from freegait.controller.rolling import SoleRolling
 from freegait.controller.sensing import ContactFilter
 from freegait.controller.step_rule import FreeStepRule, lags_and_distances, step_threshold
 from freegait.controller.swing import Swing, SwingLimits, SwingPhase, advance, climb_z
@@ -151,6 +152,7 @@ class FreeGaitController:
         self._catch = CatchReflex(cfg)
         self._deadlock = DeadlockMonitor(cfg, self._length)
         self._contacts = ContactFilter(robot.n_legs, cfg.contact_off_time)
+        self._rolling = SoleRolling(robot, cfg.foot_radius or 0.0)
         self._legs = Legs(refs.copy())
         self._new_command = False
         #: Events since the last :meth:`drain_events`.
@@ -173,7 +175,7 @@ class FreeGaitController:
         self.events = []
         for role in (
             self._footholds, self._step_rule, self._body, self._lost, self._catch,
-            self._deadlock, self._odometry, self._contacts,
+            self._deadlock, self._odometry, self._contacts, self._rolling,
         ):
             role.reset()
 
@@ -246,6 +248,7 @@ class FreeGaitController:
             self._event(-1, "escape")
         self._advance_swings(dt, body.transform, obs.feet_in_body)
         joints, reachable = self.robot.ik(legs.feet)
+        self._rolling.record(joints, legs.stance & contact, -gravity)
         return Action(
             feet_in_body=legs.feet.copy(),
             joints=joints,
@@ -392,6 +395,9 @@ class FreeGaitController:
     def _move_body(self, transform: Array, yaw_rate: float | None, dt: float) -> None:
         legs = self._legs
         legs.feet[legs.stance] = transform_points(transform, legs.feet[legs.stance])
+        rolled = self._rolling.shift()
+        if rolled is not None:
+            legs.feet[legs.stance] += rolled[legs.stance]
         # Supporting feet that do not bear were free of the workspace's floor and ceiling in
         # the body step (BodyMotion): they are held inside them here, sliding along z.
         loose = legs.stance & ~legs.bearing

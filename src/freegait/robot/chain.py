@@ -266,6 +266,11 @@ class ChainArrays:
         pts, _ = self._stack(np.asarray(q, dtype=float))
         return pts[..., [6, 4, 2], :]
 
+    def joint_axes(self, q: ArrayLike) -> Array:
+        """Unit axes (n, 3 joints, 3) of the three joints in the body frame at angles ``q``."""
+        _, dirs = self._stack(np.asarray(q, dtype=float))
+        return dirs[..., [2, 1, 0], :]
+
     def fk_jacobian(self, q: ArrayLike) -> tuple[Array, Array]:
         """Feet (..., 3) [m] and their Jacobians d foot / d q (..., 3, 3) [m/rad]."""
         pts, dirs = self._stack(np.asarray(q, dtype=float))

@@ -147,6 +147,21 @@ class LegArrays:
         pts += self.mount[:, None, :]
         return pts
 
+    def joint_axes(self, q: ArrayLike) -> Array:
+        """Unit axes (n, 3 joints, 3) of the three joints in the body frame at angles ``q``.
+
+        The coxa turns about the body's z axis; the femur and tibia joints about the
+        horizontal axis across the leg's plane, the tibia's the other way round (its angle
+        ``q[2]`` bends the knee down: the tibia's elevation is ``q[1] - q[2]``)."""
+        q = np.asarray(q, dtype=float)
+        heading = self.yaw + q[..., 0]
+        across = np.stack([np.sin(heading), -np.cos(heading), np.zeros_like(heading)], axis=-1)
+        axes = np.empty((*q.shape[:-1], 3, 3))
+        axes[..., 0, :] = (0.0, 0.0, 1.0)
+        axes[..., 1, :] = across
+        axes[..., 2, :] = -across
+        return axes
+
     def fk(self, q: ArrayLike) -> Array:
         """Foot positions in the body frame [m], (n, 3), for joint angles ``q`` (n, 3) [rad].
 

@@ -252,6 +252,10 @@ class RobotModel:
         """Foot positions (n, 3) [m] in the body frame for joint angles (n, 3) [rad]."""
         return self.leg_arrays.fk(q)
 
+    def joint_axes(self, q: ArrayLike) -> Array:
+        """Unit axes (n, 3 joints, 3) of every leg's joints in the body frame at angles ``q``."""
+        return self.leg_arrays.joint_axes(q)
+
     def ik(self, feet_in_body: ArrayLike) -> tuple[Array, NDArray[np.bool_]]:
         """Joint angles (n, 3) [rad] and reachability flags for feet (n, 3) in the body frame.
 

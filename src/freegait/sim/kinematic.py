@@ -38,6 +38,7 @@ class KinematicSimulator:
         self.robot = robot
         self.terrain = terrain
         self.dt = float(control_dt)
+        self.foot_radius = 0.0  # point feet: a supporting foot stays where it stands
         self._action: Action | None = None
         self._ready = False
 

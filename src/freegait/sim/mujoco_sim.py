@@ -70,6 +70,7 @@ class MujocoSimulator:
         self.physics_dt = opts.physics_dt
         self.n_substeps = n_sub
         self.params = params if params is not None else PhysicsParams()
+        self.foot_radius = self.params.foot_radius
         self.model = build_model(robot, terrain, region=opts.region, physics_dt=opts.physics_dt,
                                  hfield_resolution=opts.hfield_resolution, params=self.params)
         self.data = mujoco.MjData(self.model)
