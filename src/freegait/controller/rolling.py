@@ -5,9 +5,10 @@ kinematics know) rolls on the ground as its last link turns. Rolling without sli
 the sphere's centre over the ground by ``r * (turn x up)``, where ``turn`` is the last
 link's rotation vector [rad] and ``up`` the upward vertical. A controller that holds the
 centre still in the world instead makes the sphere slide over, or push against, the
-ground: over a stroke the centre of a 1 cm sphere rolls 3-5 mm, differently on every
-leg, so the legs push against each other through the ground and the body drifts where the
-odometry cannot see it (docs/mujoco.md, "Rolling soles").
+ground: over the default hexapod's stroke the centre of a 1 cm sphere rolls 0-7.5 mm,
+differently on every leg, so the legs push against each other through the ground and
+the body drifts where the odometry cannot see it (docs/mujoco.md, "Path tracking on flat
+ground").
 
 Each tick, :meth:`SoleRolling.shift` gives the displacement [m] in the body frame by which
 the targets of the supporting feet that sensed the ground through the last tick move, from
