@@ -63,8 +63,8 @@ TRACKING = ([f"radius = inf\ncrab = {0.3 * k:.1f}" for k in range(11)]
 def test_flat_ground_paths_tracked_within_3_cm(command):
     """The feet's rolling soles taken into account, the body stays on the commanded path:
     tracking error below 3 cm in 10 s, and heading error below 0.05 rad on the crabs and
-    the crabbed arcs (docs/mujoco.md, "Rolling soles"); with sliding soles oblique crabs
-    drifted to 34-57 mm."""
+    the crabbed arcs (docs/mujoco.md, "Path tracking on flat ground"); with sliding soles
+    oblique crabs drifted to 34-57 mm."""
     # 10 s at 0.25 m/s in any direction: the ground must reach 2.5 m every way.
     text = ('duration = 10.0\nsim = "mujoco"\n[terrain]\nkind = "flat"\n'
             "[mujoco]\nregion = [-4.5, 4.5, -4.5, 4.5]\n"
