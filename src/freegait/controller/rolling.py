@@ -51,8 +51,10 @@ class SoleRolling:
         """Joint targets (n, 3) [rad] of this tick, the feet that roll (n,: supporting and
         sensing the ground), and the upward unit vector in the body frame; prepares the next
         tick's :meth:`shift`."""
+        if self.radius <= 0.0:  # point feet: nothing rolls, nothing to remember
+            return
         self._shift = None
-        if self.radius > 0.0 and self._joints is not None and self._rolling is not None:
+        if self._joints is not None and self._rolling is not None:
             both = rolling & self._rolling
             if both.any():
                 axes = self.robot.joint_axes(joints)  # (n, joint, xyz)
