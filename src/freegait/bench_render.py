@@ -22,29 +22,19 @@ def bench_render(cfg: BenchConfig) -> dict[str, Any]:
     if importlib.util.find_spec("mujoco") is None:
         return {"skipped": "mujoco is not installed"}
     from freegait.bench import representative_scenario_text
-    from freegait.controller import FreeGaitController
-    from freegait.interface import Observation
-    from freegait.run import make_simulator
+    from freegait.episode import EpisodeStepper
     from freegait.scenario import load_scenario
     from freegait.video import VideoRecorder
 
     duration = 1.0 if cfg.quick else 6.0
     scenario = load_scenario(representative_scenario_text("mujoco", duration, cfg.seed))
-    robot = scenario.build_robot()
-    sim = make_simulator(scenario, robot, scenario.build_terrain())
-    controller = FreeGaitController(robot, scenario.controller.with_feet(sim.foot_radius))
-    sim.reset(scenario.initial_feet(robot))
-    controller.reset(sim.observe())
-    schedule = scenario.schedule
+    # The same robot, simulator and controller set-up as every episode (EpisodeStepper).
+    stepper = EpisodeStepper(scenario)
     with tempfile.TemporaryDirectory() as tmp:
-        camera = VideoRecorder(sim, tmp, progress=False)
+        camera = VideoRecorder(stepper.sim, tmp, progress=False)
         for _ in range(scenario.n_ticks):
-            sensors = sim.observe()
-            command = schedule.commands[schedule.index_at(sensors.time)]
-            action = controller.step(Observation(sensors, command))
-            sim.apply(action)
-            sim.step()
-            camera.capture(command.crab, action.stance)
+            tick = stepper.step()
+            camera.capture(tick.command.crab, tick.action.stance)
         frames = camera.frames
         cpu0, wall0 = time.process_time(), time.perf_counter()
         camera.close()
