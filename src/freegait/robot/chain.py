@@ -238,18 +238,22 @@ class ChainArrays:
         it, one 3x3 matrix product per joint (few numpy calls: for one robot the calls'
         overhead is the cost).
         """
-        theta = q - self.q0
-        s, c = np.sin(theta)[..., None, None], np.cos(theta)[..., None, None]
-        turn_t = self._eye + s * self._k_t + (1.0 - c) * self._k2  # transposed turns
         shape = q.shape[:-1]
         pts = np.array(np.broadcast_to(self._points, (*shape, 7, 3)))
         dirs = np.array(np.broadcast_to(self._dirs, (*shape, 3, 3)))
-        for k, rows in ((2, 3), (1, 5), (0, 7)):
-            mt = _mm(turn_t[..., k, :, :], self._rotation_t[..., k, :, :])  # (R_k T_k)^T
+        for k, rows, mt in zip((2, 1, 0), (3, 5, 7), self._link_turns(q), strict=True):
             pts[..., :rows, :] = (_mm(pts[..., :rows, :] - self.anchor[..., k, None, :], mt)
                                   + self._shift[..., k, None, :])
             dirs[..., : 3 - k, :] = _mm(dirs[..., : 3 - k, :], mt)
         return pts, dirs
+
+    def _link_turns(self, q: Array) -> list[Array]:
+        """``(R_k T_k(q_k))^T`` (..., 3, 3) for joints 3, 2, 1: each joint's fixed frame
+        rotation and its turn, transposed, as :meth:`_stack` applies them."""
+        theta = q - self.q0
+        s, c = np.sin(theta)[..., None, None], np.cos(theta)[..., None, None]
+        turn_t = self._eye + s * self._k_t + (1.0 - c) * self._k2  # transposed turns
+        return [_mm(turn_t[..., k, :, :], self._rotation_t[..., k, :, :]) for k in (2, 1, 0)]
 
     def joint_points(self, q: ArrayLike) -> Array:
         """Body-frame positions [m] of the three joint anchors and the foot: (n, 4, 3)."""
@@ -268,7 +272,11 @@ class ChainArrays:
 
     def joint_axes(self, q: ArrayLike) -> Array:
         """Unit axes (n, 3 joints, 3) of the three joints in the body frame at angles ``q``."""
-        _, dirs = self._stack(np.asarray(q, dtype=float))
+        q = np.asarray(q, dtype=float)
+        # The axes alone: the link points of the whole stack are not needed.
+        dirs = np.array(np.broadcast_to(self._dirs, (*q.shape[:-1], 3, 3)))
+        for k, mt in zip((2, 1, 0), self._link_turns(q), strict=True):
+            dirs[..., : 3 - k, :] = _mm(dirs[..., : 3 - k, :], mt)
         return dirs[..., [2, 1, 0], :]
 
     def fk_jacobian(self, q: ArrayLike) -> tuple[Array, Array]:
