@@ -87,11 +87,38 @@ def read_description(path: str | Path) -> Description:
     return Description(p, root.get("model", root.get("name", p.stem)) or p.stem, velocity)
 
 
+#: URDF elements that make a link more than a frame.
+_LINK_CONTENT = ("inertial", "visual", "collision")
+
+
+def _drop_placeholder_roots(robot: ET.Element) -> None:
+    """Drop root links that are frames only (``base_footprint``, a ``dummy`` link for KDL):
+    no mass, no geometry, and one child fixed to them. The link they hold becomes the root,
+    so the body frame is the body's own link, not a frame on the ground under it."""
+    while True:
+        links = {link.get("name"): link for link in robot.findall("link")}
+        joints = robot.findall("joint")
+        children = {j.find("child").get("link") for j in joints  # type: ignore[union-attr]
+                    if j.find("child") is not None}
+        tops = [name for name in links if name not in children]
+        if len(tops) != 1:
+            return
+        top = links[tops[0]]
+        below = [j for j in joints if j.find("parent") is not None
+                 and j.find("parent").get("link") == tops[0]]  # type: ignore[union-attr]
+        if (any(top.find(tag) is not None for tag in _LINK_CONTENT) or len(below) != 1
+                or below[0].get("type") != "fixed" or below[0].find("child") is None):
+            return
+        robot.remove(top)
+        robot.remove(below[0])
+
+
 def _parse(path: Path) -> mujoco.MjSpec:
     import mujoco
 
     root = _read_xml(path)
     if root.tag == "robot":
+        _drop_placeholder_roots(root)
         # Keep the visual meshes (drawn, not colliding) and the fixed links (their frames
         # may be feet); MuJoCo's URDF defaults drop both.
         extra = ET.SubElement(root, "mujoco")

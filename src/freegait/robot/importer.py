@@ -10,6 +10,7 @@ a link of such a name fixed to it, or the far end of the last link's collision g
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -248,7 +249,10 @@ def read_robot(path: str | Path, *, quiet: bool = False) -> Imported:
     spec = description.spec(quiet=quiet)
     model, data = _compile(spec, source)
     root = 1
-    group, found = find_legs(model, root, source)
+    group, found, notes = find_legs(model, data, root, source)
+    if not quiet:
+        for note in notes:
+            print(f"freegait: {note}", file=sys.stderr)
     legs = tuple(_chain_leg(model, data, root, f, description.velocity_limits, source)
                  for f in found)
     return Imported(description, spec.modelname or description.path.stem,

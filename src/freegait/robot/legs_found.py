@@ -5,6 +5,11 @@ body by a joint; its chain runs from the body to the leaf reached through the mo
 (the deepest leaf among ties), fixed links in between allowed. Each chain must hold exactly
 three hinge joints with limits. The leg is named after what its joints' names share
 (``j_c1_rf``, ``j_thigh_rf``, ``j_tibia_rf`` -> ``rf``), else after its leaf link.
+
+A branch that is not such a chain and is far shorter than the legs (less than
+:data:`NOT_A_LEG_SHARE` of their median length, from its first joint to its farthest link
+frame) is not a leg but a sensor mount, a head or a gripper: it is left out, with one note.
+A branch as long as the legs is a leg that is wrong, and an error.
 """
 
 from __future__ import annotations
@@ -12,12 +17,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from freegait.errors import RobotModelError
 
 if TYPE_CHECKING:
     import mujoco
 
 _SEPARATORS = "_-. :/"
+#: A branch that is not a leg's chain is left out when it is shorter than this share of the
+#: legs' median length.
+NOT_A_LEG_SHARE = 0.3
 
 
 @dataclass(frozen=True)
@@ -115,11 +125,30 @@ def _check_joints(model: mujoco.MjModel, leg: str, joints: list[int], path_names
             "a leg needs exactly 3 revolute joints (coxa, femur, tibia)")
 
 
-def find_legs(model: mujoco.MjModel, root: int, source: str) -> tuple[set[int], list[FoundLeg]]:
-    """The body group and the legs of ``model`` whose robot body is ``root``."""
+@dataclass(frozen=True)
+class _Branch:
+    """One subtree hanging from the body, before it is judged a leg."""
+
+    name: str
+    bodies: tuple[int, ...]
+    joints: tuple[int, ...]
+    length: float
+    error: RobotModelError | None
+
+
+def _length(data: mujoco.MjData, path: list[int]) -> float:
+    """Distance [m] from the branch's first link frame to its farthest link frame."""
+    pts = np.array([data.xpos[b] for b in path])
+    return float(np.max(np.linalg.norm(pts - pts[0], axis=1)))
+
+
+def find_legs(model: mujoco.MjModel, data: mujoco.MjData, root: int, source: str
+              ) -> tuple[set[int], list[FoundLeg], list[str]]:
+    """The body group, the legs of ``model`` whose robot body is ``root``, and one note per
+    branch left out as not a leg (module docstring). ``data`` holds the rest pose."""
     group = body_group(model, root)
     kids = _children(model)
-    legs = []
+    branches = []
     for parent in sorted(group):
         for start in kids.get(parent, []):
             if start in group:
@@ -132,8 +161,25 @@ def find_legs(model: mujoco.MjModel, root: int, source: str) -> tuple[set[int], 
             name = _affix_name(names) if len(names) > 1 else ""
             name = name or leaf
             chain = " -> ".join([model.body(parent).name] + [model.body(b).name for b in path])
-            _check_joints(model, name, joints, chain)
-            legs.append(FoundLeg(name, tuple(path), (joints[0], joints[1], joints[2])))
+            error = None
+            try:
+                _check_joints(model, name, joints, chain)
+            except RobotModelError as exc:
+                error = exc
+            branches.append(_Branch(name, tuple(path), tuple(joints), _length(data, path), error))
+    good = [b for b in branches if b.error is None]
+    typical = float(np.median([b.length for b in good])) if good else 0.0
+    notes = []
+    for b in branches:
+        if b.error is None:
+            continue
+        if b.length < NOT_A_LEG_SHARE * typical:
+            joint_names = ", ".join(model.joint(j).name for j in b.joints) or "no joints"
+            notes.append(f"{source}: the branch {b.name!r} ({joint_names}; {b.length:.3f} m "
+                         f"against legs of {typical:.3f} m) is not a leg; left out")
+        else:
+            raise b.error
+    legs = [FoundLeg(b.name, b.bodies, (b.joints[0], b.joints[1], b.joints[2])) for b in good]
     if not legs:
         raise RobotModelError(
             "robot.model",
@@ -148,4 +194,4 @@ def find_legs(model: mujoco.MjModel, root: int, source: str) -> tuple[set[int], 
             "robot.model",
             f"{source} has {len(legs)} legs ({', '.join(leg.name for leg in legs)}); "
             "need an even number of legs >= 4")
-    return group, legs
+    return group, legs, notes

@@ -1,0 +1,106 @@
+"""Descriptions written to common ROS conventions: a frame-only root link (``base_footprint``,
+a ``dummy`` link for KDL) and branches that are not legs (sensor mounts, grippers)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+
+from freegait.robot.imported import load_description
+from joint_samples import random_joints
+from robot_urdf import hexapod_urdf
+
+FRAME_ROOT = ('<link name="base_footprint"/><joint name="footprint_joint" type="fixed">'
+              '<parent link="base_footprint"/><child link="body"/>'
+              '<origin xyz="0.01 0 0.1" rpy="0 0 0.3"/></joint>')
+INERTIAL = ('<inertial><mass value="{m}"/><inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" '
+            'ixz="0" iyz="0"/></inertial>')
+
+
+def _with_root(text: str, root: str) -> str:
+    return text.replace('<robot name="testbot">', f'<robot name="testbot">{root}', 1)
+
+
+def _with_branches(text: str, branches: str) -> str:
+    return text.replace("</robot>", f"{branches}</robot>", 1)
+
+
+@pytest.fixture(scope="module")
+def plain(tmp_path_factory):
+    path = tmp_path_factory.mktemp("plain") / "plain.urdf"
+    path.write_text(hexapod_urdf())
+    return load_description(path)
+
+
+def test_frame_only_root_link_is_dropped(plain, tmp_path):
+    """The body frame is the body's own link: the same legs, kinematics, masses and stance
+    as the description without the frame-only root above it (its offset and yaw ignored)."""
+    path = tmp_path / "footprint.urdf"
+    path.write_text(_with_root(hexapod_urdf(), FRAME_ROOT))
+    robot = load_description(path)
+    assert robot.leg_names == plain.leg_names
+    assert robot.total_mass == pytest.approx(plain.total_mass, rel=1e-12)
+    assert robot.standing_height == pytest.approx(plain.standing_height, rel=1e-12)
+    for q in random_joints(plain, 10, seed=3):
+        np.testing.assert_allclose(robot.fk(q), plain.fk(q), atol=1e-12)
+    assert "base_footprint" not in [b.name for b in robot.source.spec().bodies]
+
+
+def test_root_link_with_mass_stays_the_body_frame(tmp_path):
+    """A root that has mass is part of the body, not a frame: it is kept, and the body frame
+    is its own (the legs' mounts are seen 0.1 m above it)."""
+    root = FRAME_ROOT.replace('<link name="base_footprint"/>',
+                              f'<link name="base_footprint">{INERTIAL.format(m=0.2)}</link>')
+    path = tmp_path / "heavy_root.urdf"
+    path.write_text(_with_root(hexapod_urdf(femur=0.2, tibia=0.3), root))
+    robot = load_description(path)
+    mounts = np.array([leg.geometry.mount_in_body for leg in robot.legs])
+    np.testing.assert_allclose(mounts[:, 2], 0.1, atol=1e-12)
+
+
+def test_short_branches_that_are_not_legs_are_left_out_with_a_note(plain, tmp_path, capsys):
+    """A camera fixed to the body, a spinning lidar (continuous joint) and a one-joint
+    gripper finger hang from the body; the six legs are found as without them."""
+    lidar = (f'<link name="lidar">{INERTIAL.format(m=0.05)}</link>'
+             '<joint name="lidar_spin" type="continuous"><parent link="body"/>'
+             '<child link="lidar"/><origin xyz="0 0 0.05"/><axis xyz="0 0 1"/></joint>')
+    camera = (f'<link name="camera">{INERTIAL.format(m=0.01)}</link>'
+              '<joint name="camera_mount" type="fixed"><parent link="body"/>'
+              '<child link="camera"/><origin xyz="0.12 0 0.03"/></joint>')
+    finger = (f'<link name="finger">{INERTIAL.format(m=0.01)}</link>'
+              '<joint name="finger_joint" type="revolute"><parent link="body"/>'
+              '<child link="finger"/><origin xyz="0.13 0 0"/><axis xyz="0 0 1"/>'
+              '<limit lower="0" upper="0.5" effort="1" velocity="1"/></joint>')
+    path = tmp_path / "sensors.urdf"
+    path.write_text(_with_branches(hexapod_urdf(), lidar + camera + finger))
+    robot = load_description(path)
+    assert robot.leg_names == plain.leg_names
+    for q in random_joints(plain, 5, seed=4):
+        np.testing.assert_allclose(robot.fk(q), plain.fk(q), atol=1e-12)
+    assert capsys.readouterr().err.splitlines() == [
+        "freegait: sensors.urdf: the branch 'lidar' (lidar_spin; 0.000 m against legs of "
+        "0.240 m) is not a leg; left out",
+        "freegait: sensors.urdf: the branch 'finger' (finger_joint; 0.000 m against legs of "
+        "0.240 m) is not a leg; left out",
+    ]
+
+
+def test_a_long_branch_that_is_not_a_leg_is_an_error(tmp_path):
+    """A two-joint arm as long as the legs is a wrong leg, not a sensor mount."""
+    from freegait.errors import RobotModelError
+
+    arm = (f'<link name="arm1">{INERTIAL.format(m=0.02)}</link>'
+           f'<link name="arm2">{INERTIAL.format(m=0.02)}</link>'
+           '<joint name="arm_j1" type="revolute"><parent link="body"/><child link="arm1"/>'
+           '<origin xyz="0.12 0 0.02"/><axis xyz="0 0 1"/>'
+           '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+           '<joint name="arm_j2" type="revolute"><parent link="arm1"/><child link="arm2"/>'
+           '<origin xyz="0.2 0 0"/><axis xyz="0 1 0"/>'
+           '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>')
+    path = tmp_path / "arm.urdf"
+    path.write_text(_with_branches(hexapod_urdf(), arm))
+    with pytest.raises(RobotModelError, match=r"robot\.legs\.arm: the chain body -> arm1 -> "
+                       r"arm2 has 2 actuated joints \(arm_j1, arm_j2\)"):
+        load_description(path)
