@@ -104,3 +104,19 @@ def test_a_long_branch_that_is_not_a_leg_is_an_error(tmp_path):
     with pytest.raises(RobotModelError, match=r"robot\.legs\.arm: the chain body -> arm1 -> "
                        r"arm2 has 2 actuated joints \(arm_j1, arm_j2\)"):
         load_description(path)
+
+
+def test_frame_only_root_that_sets_up_is_kept(tmp_path):
+    """A frame-only root whose fixed joint rolls the body (a description drawn with y up,
+    turned upright by its root) keeps its frame: the body is seen rolled under it."""
+    upright = hexapod_urdf().replace('<link name="body">', '<link name="cad_body">', 1)
+    upright = upright.replace('<parent link="body"/>', '<parent link="cad_body"/>')
+    root = ('<link name="base_link"/><joint name="upright" type="fixed">'
+            '<parent link="base_link"/><child link="cad_body"/>'
+            '<origin xyz="0 0 0" rpy="1e-3 0 0"/></joint>')
+    path = tmp_path / "rolled.urdf"
+    path.write_text(_with_root(upright, root))
+    robot = load_description(path)
+    mounts = np.array([leg.geometry.mount_in_body for leg in robot.legs])
+    # The left front mount (0.104, 0.035, 0) of the body, rolled by 1 mrad: z = 0.035e-3.
+    np.testing.assert_allclose(mounts[0, 2], 0.035 * np.sin(1e-3), atol=1e-9)

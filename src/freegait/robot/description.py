@@ -93,8 +93,9 @@ _LINK_CONTENT = ("inertial", "visual", "collision")
 
 def _drop_placeholder_roots(robot: ET.Element) -> None:
     """Drop root links that are frames only (``base_footprint``, a ``dummy`` link for KDL):
-    no mass, no geometry, and one child fixed to them. The link they hold becomes the root,
-    so the body frame is the body's own link, not a frame on the ground under it."""
+    no mass, no geometry, and one child fixed to them without roll or pitch. The link they
+    hold becomes the root, so the body frame is the body's own link, not a frame on the
+    ground under it."""
     while True:
         links = {link.get("name"): link for link in robot.findall("link")}
         joints = robot.findall("joint")
@@ -107,10 +108,23 @@ def _drop_placeholder_roots(robot: ET.Element) -> None:
         below = [j for j in joints if j.find("parent") is not None
                  and j.find("parent").get("link") == tops[0]]  # type: ignore[union-attr]
         if (any(top.find(tag) is not None for tag in _LINK_CONTENT) or len(below) != 1
-                or below[0].get("type") != "fixed" or below[0].find("child") is None):
+                or below[0].get("type") != "fixed" or below[0].find("child") is None
+                or _tilts(below[0])):
             return
         robot.remove(top)
         robot.remove(below[0])
+
+
+def _tilts(joint: ET.Element) -> bool:
+    """Whether a joint's origin rolls or pitches its child: a root frame that sets which way
+    is up is kept (a shift or a yaw of the body under it changes nothing that matters)."""
+    origin = joint.find("origin")
+    try:
+        rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None
+                                  else "0 0 0").split()]
+    except ValueError:
+        return True  # MuJoCo's compiler reports the bad number
+    return len(rpy) != 3 or abs(rpy[0]) > 1e-9 or abs(rpy[1]) > 1e-9
 
 
 def _parse(path: Path) -> mujoco.MjSpec:
