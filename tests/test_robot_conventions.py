@@ -120,3 +120,44 @@ def test_frame_only_root_that_sets_up_is_kept(tmp_path):
     mounts = np.array([leg.geometry.mount_in_body for leg in robot.legs])
     # The left front mount (0.104, 0.035, 0) of the body, rolled by 1 mrad: z = 0.035e-3.
     np.testing.assert_allclose(mounts[0, 2], 0.035 * np.sin(1e-3), atol=1e-9)
+
+
+def _binary_stl(path, scale: float) -> None:
+    """A tetrahedron with edges ``scale`` [file units] long, as binary STL."""
+    import struct
+
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float) * scale
+    faces = [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3)]
+    out = bytearray(b"\0" * 80) + struct.pack("<I", len(faces))
+    for a, b, c in faces:
+        n = np.cross(v[b] - v[a], v[c] - v[a])
+        out += struct.pack("<12fH", *n / np.linalg.norm(n), *v[a], *v[b], *v[c], 0)
+    path.write_bytes(bytes(out))
+
+
+def test_file_uri_meshes_and_their_scale_are_read(tmp_path, capsys):
+    """A mesh named by a ``file://`` URI of an absolute path, in millimetres with
+    ``scale="0.001 0.001 0.001"``, is found (no warning) and scaled to metres."""
+    import mujoco
+
+    mesh = tmp_path / "meshes" / "shin.stl"
+    mesh.parent.mkdir()
+    _binary_stl(mesh, 30.0)  # 30 mm edges
+    geometry = (f'<collision><geometry><mesh filename="file://{mesh}" '
+                'scale="0.001 0.001 0.001"/></geometry></collision>')
+    text = hexapod_urdf().replace('<link name="L1_link3">', f'<link name="L1_link3">{geometry}', 1)
+    (tmp_path / "desc").mkdir()
+    path = tmp_path / "desc" / "r.urdf"
+    path.write_text(text)
+    robot = load_description(path)
+    assert "warning" not in capsys.readouterr().err
+    model = robot.source.spec().compile()
+    (mesh_id,) = range(model.nmesh)
+    adr, num = model.mesh_vertadr[mesh_id], model.mesh_vertnum[mesh_id]
+    vert = model.mesh_vert[adr:adr + num].astype(float)
+    # MuJoCo moves a mesh into its principal frame: compare distances between vertices,
+    # the edges of 30 mm and the face diagonals of 30 mm * sqrt(2).
+    gaps = np.linalg.norm(vert[:, None] - vert[None, :], axis=-1)[np.triu_indices(num, 1)]
+    np.testing.assert_allclose([gaps.min(), gaps.max()], [0.030, 0.030 * np.sqrt(2)],
+                               rtol=1e-5)
+    assert model.geom_type[model.geom_dataid == mesh_id][0] == mujoco.mjtGeom.mjGEOM_MESH

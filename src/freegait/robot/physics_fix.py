@@ -3,7 +3,7 @@
 * ``package://NAME/rest`` is looked up from the description's folder upwards: in each
   ancestor ``A``, ``A/NAME/rest``, then ``A/rest`` if ``A`` is named ``NAME``, and last any
   ``A/rest`` (a package folder checked out under another name). Relative paths are relative
-  to the description's folder (and MJCF's ``meshdir``).
+  to the description's folder (and MJCF's ``meshdir``); ``file:///abs/path`` is that path.
 * A mesh that is not found (or not STL/OBJ) gives one warning line; the geoms that use it
   become boxes the size of the link's other geometry (or 2 cm cubes), so the link keeps its
   mass and looks.
@@ -47,6 +47,7 @@ def _package_path(uri: str, start: Path) -> Path | None:
 
 
 def _mesh_path(spec: mujoco.MjSpec, file: str, description: Path) -> Path | None:
+    file = file.removeprefix("file://")  # an absolute path written as a URI
     if file.startswith("package://"):
         return _package_path(file, description.parent)
     p = Path(file)
