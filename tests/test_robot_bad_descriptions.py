@@ -49,6 +49,13 @@ CASES = {
         "must be 0.156 m below it (body underside 0.150 m down plus 0.3 leg lengths): the "
         "leg cannot reach the ground",
     ),
+    "xacro": (
+        hexapod_urdf().replace('<robot name="testbot">', '<robot name="testbot" '
+                               'xmlns:xacro="http://www.ros.org/wiki/xacro"><xacro:property '
+                               'name="femur" value="0.08"/>', 1),
+        "robot.model: xacro.urdf holds xacro macros (<xacro:property>); expand it to URDF "
+        "first (xacro xacro.urdf > expanded.urdf)",
+    ),
     "odd": (
         hexapod_urdf(n_legs=5),
         "robot.model: odd.urdf has 5 legs (L1, L2, L3, L4, L5); need an even number of legs "
@@ -70,6 +77,16 @@ def test_bad_description_exits_2_with_one_line_and_writes_nothing(case, tmp_path
     assert err[-1] == f"freegait: error: {message}"
     assert not any(line.startswith("freegait: error") for line in err[:-1])
     assert list(out.iterdir()) == []
+
+
+def test_a_xacro_file_is_refused_with_how_to_expand_it(tmp_path, capsys):
+    path = tmp_path / "hexapod.urdf.xacro"
+    path.write_text(hexapod_urdf())
+    assert main(["robot", "inspect", str(path), "--png", str(tmp_path / "top.png")]) == 2
+    assert capsys.readouterr().err.strip().splitlines()[-1] == (
+        "freegait: error: robot.model: hexapod.urdf.xacro is a xacro file; expand it to URDF "
+        "first (xacro hexapod.urdf.xacro > hexapod.urdf)")
+    assert not (tmp_path / "top.png").exists()
 
 
 def test_bad_description_in_a_scenario_is_bad_input(tmp_path, capsys):

@@ -26,6 +26,8 @@ if TYPE_CHECKING:
 #: File suffixes read as URDF and as MJCF.
 URDF_SUFFIXES = (".urdf",)
 MJCF_SUFFIXES = (".xml", ".mjcf")
+#: The xacro macro language's XML namespace (ROS descriptions before expansion).
+XACRO_NS = "http://www.ros.org/wiki/xacro"
 
 
 def _err(message: str) -> RobotModelError:
@@ -67,9 +69,17 @@ def read_description(path: str | Path) -> Description:
     """Check that ``path`` is a readable URDF or MJCF file and read its speed limits."""
     p = Path(path)
     suffix = p.suffix.lower()
+    if suffix == ".xacro":
+        raise _err(f"{p.name} is a xacro file; expand it to URDF first "
+                   f"(xacro {p.name} > {p.name.removesuffix('.xacro').removesuffix('.urdf')}.urdf)")
     if suffix not in URDF_SUFFIXES + MJCF_SUFFIXES:
         raise _err(f"{p.name}: a robot description must end in .urdf or .xml (MJCF)")
     root = _read_xml(p)
+    macro = next((e.tag for e in root.iter() if isinstance(e.tag, str)
+                  and e.tag.startswith(f"{{{XACRO_NS}}}")), None)
+    if macro is not None:
+        raise _err(f"{p.name} holds xacro macros (<xacro:{macro.split('}')[1]}>); expand it "
+                   f"to URDF first (xacro {p.name} > expanded.urdf)")
     expected = "robot" if suffix in URDF_SUFFIXES else "mujoco"
     if root.tag != expected:
         kind = "URDF" if expected == "robot" else "MJCF"

@@ -214,7 +214,7 @@ def resolve_robot(model: str, base_dir: str | Path | None = None,
     """
     if not isinstance(model, str) or not model:
         raise _err("model", f"must be a built-in name ({', '.join(BUILTIN_ROBOTS)}) or a path")
-    described = model.lower().endswith(URDF_SUFFIXES + MJCF_SUFFIXES)
+    described = model.lower().endswith((*URDF_SUFFIXES, *MJCF_SUFFIXES, ".xacro"))
     if overrides and not described:
         key = next(iter(overrides))
         raise _err(key, "only for robots described in URDF or MJCF (their stance is chosen "
