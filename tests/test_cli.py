@@ -482,3 +482,25 @@ def test_readme_synopsis_lists_every_option() -> None:
             for option in action.option_strings:
                 if option.startswith("--") and option != "--help":
                     assert option in text, f"{option} of freegait {name} not in the synopsis"
+
+
+def test_summary_says_why_the_margin_is_minus_infinity() -> None:
+    """Ticks with no foot bearing (MuJoCo feet bouncing at touch-down) make the least margin
+    -inf; the summary says how many and gives the mean over the others."""
+    from types import SimpleNamespace
+
+    from freegait.cli.run import format_summary
+
+    metrics = {"sim_time_s": 1.0, "wall_time_s": 0.5, "distance_m": 0.2, "mean_speed_mps": 0.2,
+               "yaw_change_rad": 0.0, "tracking_error_max_m": 0.001,
+               "heading_error_max_rad": 0.01, "falls": 0, "workspace_violations": 0,
+               "steps": 6, "foothold_retries": 0, "deadlock_escapes": 0, "duty_factor": 0.5,
+               "stalled": False, "min_stability_margin_m": float("-inf"),
+               "mean_stability_margin_m": 0.0815, "no_support_ticks": 2}
+    result = SimpleNamespace(metrics=metrics, scenario=None, log=SimpleNamespace(meta={}))
+    line = format_summary(result, "x", None).splitlines()[3]
+    assert line == ("  falls 0, min stability margin -inf m (2 ticks with no foot bearing, as "
+                    "feet bounce at touch-down; mean 0.082 m), workspace violations 0")
+    metrics.update(min_stability_margin_m=0.063, no_support_ticks=0)
+    line = format_summary(result, "x", None).splitlines()[3]
+    assert line == "  falls 0, min stability margin 0.063 m, workspace violations 0"

@@ -39,7 +39,7 @@ def format_summary(result: Any, source: str, files: dict[str, Path] | None) -> s
         f"yaw change {m['yaw_change_rad']:.2f} rad",
         f"  tracking error max {1000 * m['tracking_error_max_m']:.1f} mm, "
         f"heading error max {m['heading_error_max_rad']:.3f} rad",
-        f"  falls {m['falls']}, min stability margin {m['min_stability_margin_m']:.3f} m, "
+        f"  falls {m['falls']}, min stability margin {_margin(m)}, "
         f"workspace violations {m['workspace_violations']}",
         f"  steps {m['steps']}, foothold retries {m['foothold_retries']}, "
         f"deadlock escapes {m['deadlock_escapes']}, duty factor {m['duty_factor']:.2f}",
@@ -53,6 +53,17 @@ def format_summary(result: Any, source: str, files: dict[str, Path] | None) -> s
         out = next(iter(files.values())).parent
         lines.append(f"  outputs in {out}/: {', '.join(sorted(files))}")
     return "\n".join(lines)
+
+
+def _margin(m: dict[str, Any]) -> str:
+    """The least static margin, and why it is ``-inf`` when ticks had no foot bearing."""
+    text = f"{m['min_stability_margin_m']:.3f} m"
+    gaps = m.get("no_support_ticks") or 0
+    if gaps and m.get("mean_stability_margin_m") is not None:
+        ticks = "tick" if gaps == 1 else "ticks"
+        text += (f" ({gaps} {ticks} with no foot bearing, as feet bounce at touch-down; "
+                 f"mean {m['mean_stability_margin_m']:.3f} m)")
+    return text
 
 
 def run_and_report(scenario: Any, out: str, *, video: bool, quiet: bool, source: str) -> int:
