@@ -3,6 +3,8 @@ code 2, nothing written."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 pytest.importorskip("mujoco")
@@ -106,3 +108,18 @@ def test_mjcf_that_is_not_mjcf_is_refused(tmp_path, capsys):
     assert capsys.readouterr().err.strip() == (
         "freegait: error: robot.model: robot.xml: root element <robot>, expected <mujoco> "
         "(MJCF)")
+
+
+def test_mjcf_that_mujoco_cannot_compile_exits_2_with_its_reason(tmp_path, capsys):
+    """A geom with no length (a capsule from a point to itself): MuJoCo's own reason, one
+    line, exit 2, no traceback, nothing written."""
+    mjcf = (Path(__file__).parents[1] / "examples/mjcf_hexapod.xml").read_text()
+    bad = mjcf.replace('fromto="0 0 0 0.04 0 0"', 'fromto="0 0 0 0 0 0"', 1)
+    path = tmp_path / "bad.xml"
+    path.write_text(bad)
+    png = tmp_path / "top.png"
+    assert main(["robot", "inspect", str(path), "--png", str(png)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["freegait: error: robot.model: MuJoCo cannot compile the description: "
+                   "Error: fromto points too close in geom Element name '', id 1, line 14"]
+    assert not png.exists()

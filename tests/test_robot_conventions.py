@@ -161,3 +161,23 @@ def test_file_uri_meshes_and_their_scale_are_read(tmp_path, capsys):
     np.testing.assert_allclose([gaps.min(), gaps.max()], [0.030, 0.030 * np.sqrt(2)],
                                rtol=1e-5)
     assert model.geom_type[model.geom_dataid == mesh_id][0] == mujoco.mjtGeom.mjGEOM_MESH
+
+
+def test_mjcf_base_inside_a_wrapper_body_imports_as_without_it(tmp_path):
+    """An MJCF whose free-jointed base sits inside a frame-only wrapper body: the file's free
+    joint is dropped wherever it is, and the legs and kinematics are those of the file
+    without the wrapper."""
+    from pathlib import Path
+
+    source = Path(__file__).parents[1] / "examples/mjcf_hexapod.xml"
+    plain = load_description(source)
+    text = source.read_text()
+    text = text.replace('<body name="chassis" pos="0 0 0.2">',
+                        '<body name="robot" pos="0 0 0.2"><body name="chassis">', 1)
+    cut = text.rindex("</worldbody>")
+    path = tmp_path / "wrapped.xml"
+    path.write_text(text[:cut] + "</body>\n" + text[cut:])
+    robot = load_description(path)
+    assert robot.leg_names == plain.leg_names
+    for q in random_joints(plain, 5, seed=5):
+        np.testing.assert_allclose(robot.fk(q), plain.fk(q), atol=1e-12)

@@ -176,6 +176,13 @@ def _strip(spec: mujoco.MjSpec, path: Path) -> None:
     root = roots[0]
     for joint in list(root.joints):
         spec.delete(joint)  # a free joint of the file's own; the simulator adds its own
+    # A free joint deeper down (the robot's base inside a frame-only wrapper body) is the
+    # file's own too: without it the base is fixed to the wrapper, which is the body.
+    import mujoco
+
+    for joint in list(spec.joints):
+        if joint.type == mujoco.mjtJoint.mjJNT_FREE:
+            spec.delete(joint)
     root.pos = [0.0, 0.0, 0.0]
     root.quat = [1.0, 0.0, 0.0, 0.0]
     spec.compiler.fusestatic = False

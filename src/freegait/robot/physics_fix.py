@@ -91,7 +91,13 @@ def _geometry_model(spec: mujoco.MjSpec) -> mujoco.MjModel:
             body.fullinertia = [1e-6, 1e-6, 1e-6, 0.0, 0.0, 0.0]
     copy.compiler.boundmass = 1e-6
     copy.compiler.boundinertia = 1e-9
-    return copy.compile()
+    try:
+        return copy.compile()
+    except ValueError as exc:
+        from freegait.errors import RobotModelError
+
+        raise RobotModelError("robot.model", "MuJoCo cannot compile the description: "
+                              f"{' '.join(str(exc).split())}") from None
 
 
 def body_boxes(model: mujoco.MjModel, collision_only: bool = True) -> dict[int, Array6]:
