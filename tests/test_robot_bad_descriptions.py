@@ -45,6 +45,11 @@ CASES = {
         "robot.legs.L1.L1_j1: joint 'L1_j1' is continuous (no limits); a leg's joints must "
         "be revolute with limits",
     ),
+    "empty_range": (
+        hexapod_urdf().replace('lower="-1.0" upper="1.0"', 'lower="0.3" upper="0.3"', 1),
+        "robot.legs.L1.L1_j1: joint 'L1_j1' has an empty range (lower 0.3 >= upper 0.3); "
+        "a leg's joints need lower < upper",
+    ),
     "short": (
         hexapod_urdf(femur=0.01, tibia=0.01, body_height=0.3),
         "robot.legs.L1: the foot reaches at most 0.019 m below the body frame, but the ground "

@@ -113,6 +113,11 @@ def _check_joints(model: mujoco.MjModel, leg: str, joints: list[int], path_names
         if kind is not None:
             raise RobotModelError(f"robot.legs.{leg}.{jname}",
                                   f"joint {jname!r} is {kind}; a leg's joints must be revolute")
+        lo, hi = (float(v) for v in model.jnt_range[j])
+        if not model.jnt_limited[j] and (lo != 0.0 or hi != 0.0):
+            raise RobotModelError(f"robot.legs.{leg}.{jname}",
+                                  f"joint {jname!r} has an empty range (lower {lo:g} >= upper "
+                                  f"{hi:g}); a leg's joints need lower < upper")
         if not model.jnt_limited[j]:
             raise RobotModelError(f"robot.legs.{leg}.{jname}",
                                   f"joint {jname!r} is continuous (no limits); a leg's joints "
