@@ -125,6 +125,21 @@ def test_mjcf_that_mujoco_cannot_compile_exits_2_with_its_reason(tmp_path, capsy
     png = tmp_path / "top.png"
     assert main(["robot", "inspect", str(path), "--png", str(png)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert err == ["freegait: error: robot.model: MuJoCo cannot compile the description: "
+    assert err == ["freegait: error: robot.model: bad.xml: MuJoCo cannot compile it: "
                    "Error: fromto points too close in geom Element name '', id 1, line 14"]
     assert not png.exists()
+
+
+def test_mujoco_warnings_are_one_line_each_and_no_log_file(tmp_path, monkeypatch, capsys):
+    """MuJoCo's own warning about the file (equal joint limits) is printed as a freegait
+    warning line, and no MUJOCO_LOG.TXT appears in the working directory."""
+    monkeypatch.chdir(tmp_path)
+    path = tmp_path / "empty_range.urdf"
+    path.write_text(CASES["empty_range"][0])
+    assert main(["robot", "inspect", str(path), "--png", str(tmp_path / "top.png")]) == 2
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "freegait: warning: empty_range.urdf: MuJoCo: joint 'L1_j1' has equal lower and upper "
+        "limits, limit ignored",
+        f"freegait: error: {CASES['empty_range'][1]}",
+    ]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["empty_range.urdf"]

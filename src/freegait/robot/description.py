@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from freegait.errors import RobotModelError
+from freegait.robot.mujoco_compile import mujoco_warnings
 from freegait.robot.physics_fix import fix_inertias, resolve_meshes
 
 if TYPE_CHECKING:
@@ -189,10 +190,12 @@ def _strip(spec: mujoco.MjSpec, path: Path) -> None:
 
 
 def _clean_spec(path: Path, *, warnings: bool) -> mujoco.MjSpec:
-    spec = _parse(path)
-    _strip(spec, path)
-    notes = resolve_meshes(spec, path)
-    notes += fix_inertias(spec)
+    notes: list[str] = []
+    with mujoco_warnings(notes):
+        spec = _parse(path)
+        _strip(spec, path)
+        notes += resolve_meshes(spec, path)
+        notes += fix_inertias(spec, path.name)
     if warnings:
         for note in notes:
             warn(f"{path.name}: {note}")

@@ -21,6 +21,7 @@ from freegait.errors import RobotModelError
 from freegait.robot.chain import ChainLeg
 from freegait.robot.description import Description, read_description
 from freegait.robot.legs_found import FoundLeg, find_legs
+from freegait.robot.mujoco_compile import compile_spec
 from freegait.robot.physics_fix import body_boxes
 
 if TYPE_CHECKING:
@@ -67,11 +68,7 @@ def _compile(spec: Any, source: str) -> tuple[mujoco.MjModel, mujoco.MjData]:
 
     spec.compiler.boundmass = _BOUND_MASS
     spec.compiler.boundinertia = 1e-10
-    try:
-        model = spec.compile()
-    except ValueError as exc:
-        raise RobotModelError("robot.model", f"{source}: MuJoCo cannot compile it: "
-                              f"{' '.join(str(exc).split())}") from None
+    model = compile_spec(spec, source)
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     return model, data

@@ -21,6 +21,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from freegait.robot.mujoco_compile import compile_spec
+
 if TYPE_CHECKING:
     import mujoco
 
@@ -83,7 +85,7 @@ def resolve_meshes(spec: mujoco.MjSpec, description: Path) -> list[str]:
     return notes
 
 
-def _geometry_model(spec: mujoco.MjSpec) -> mujoco.MjModel:
+def _geometry_model(spec: mujoco.MjSpec, source: str) -> mujoco.MjModel:
     """The compiled geometry of ``spec``, with every stated inertia made harmless."""
     copy = spec.copy()
     for body in copy.bodies:
@@ -91,13 +93,7 @@ def _geometry_model(spec: mujoco.MjSpec) -> mujoco.MjModel:
             body.fullinertia = [1e-6, 1e-6, 1e-6, 0.0, 0.0, 0.0]
     copy.compiler.boundmass = 1e-6
     copy.compiler.boundinertia = 1e-9
-    try:
-        return copy.compile()
-    except ValueError as exc:
-        from freegait.errors import RobotModelError
-
-        raise RobotModelError("robot.model", "MuJoCo cannot compile the description: "
-                              f"{' '.join(str(exc).split())}") from None
+    return compile_spec(copy, source)
 
 
 def body_boxes(model: mujoco.MjModel, collision_only: bool = True) -> dict[int, Array6]:
@@ -159,9 +155,9 @@ def implausible(inertia: np.ndarray, reference: np.ndarray | None) -> str:
     return ""
 
 
-def fix_inertias(spec: mujoco.MjSpec) -> list[str]:
+def fix_inertias(spec: mujoco.MjSpec, source: str) -> list[str]:
     """Replace implausible inertias and size missing-mesh boxes (module docstring)."""
-    model = _geometry_model(spec)
+    model = _geometry_model(spec, source)
     boxes = body_boxes(model)
     all_boxes = body_boxes(model, collision_only=False)
     notes = []
