@@ -20,6 +20,7 @@ from freegait.controller.balance import (
     progress_gradient,
     progress_terms,
 )
+from freegait.controller.reflexes import median_of_few
 from freegait.geometry import _cosc, _cosc_float, _sinc, _sinc_float, progress_behind
 from freegait.robot.builtin import builtin_robot
 from freegait.stability import gravity_basis, static_margin
@@ -127,3 +128,17 @@ def test_plain_float_hypot_equals_numpys() -> None:
     rng = np.random.default_rng(1)
     x, y = rng.normal(size=(2, 20000)) * 10.0 ** rng.uniform(-6, 2, (2, 20000))
     assert np.array_equal(np.hypot(x, y), [abs(complex(a, b)) for a, b in zip(x, y, strict=True)])
+
+
+@pytest.mark.parametrize("seed", RNG_SEEDS)
+def test_median_of_a_few_equals_numpys(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    for n in range(1, 9):
+        for _ in range(200):
+            # Height changes of a tick: tiny, of both signs, with ties.
+            values = rng.normal(0.0, 1e-4, n)
+            if n > 2 and rng.random() < 0.3:
+                values[1] = values[0]
+            got = median_of_few(values.tolist())
+            assert got == float(np.median(values))
+            assert math.copysign(1.0, got) == math.copysign(1.0, float(np.median(values)))

@@ -26,6 +26,16 @@ FAILING_REFUSALS = 2
 FAILING_SWINGS = 2.0
 
 
+
+def median_of_few(values: list[float]) -> float:
+    """The median of a few numbers, as :func:`numpy.median` computes it (the middle one, or
+    the two middle ones' sum halved), without its array machinery: a tick asks for one."""
+    ordered = sorted(values)
+    half = len(ordered) // 2
+    if len(ordered) % 2:
+        return ordered[half]
+    return (ordered[half - 1] + ordered[half]) / 2.0
+
 class LostFootholdReflex:
     """A supporting leg whose contact has been off for ``contact_loss_time`` steps again.
 
@@ -83,7 +93,7 @@ class LostFootholdReflex:
         felt = planted & contact
         if int(np.count_nonzero(felt)) >= 2:
             change = height - self._height
-            self._sunk[planted] += change[planted] - float(np.median(change[felt]))
+            self._sunk[planted] += change[planted] - median_of_few(change[felt].tolist())
         self._sunk[~legs.stance] = 0.0
         self.sinking &= legs.stance
         self.sinking |= legs.stance & (self._sunk < -self._config.sink_depth)
