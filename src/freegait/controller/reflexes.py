@@ -26,7 +26,6 @@ FAILING_REFUSALS = 2
 FAILING_SWINGS = 2.0
 
 
-
 def median_of_few(values: list[float]) -> float:
     """The median of a few numbers, as :func:`numpy.median` computes it (the middle one, or
     the two middle ones' sum halved), without its array machinery: a tick asks for one."""
@@ -35,6 +34,7 @@ def median_of_few(values: list[float]) -> float:
     if len(ordered) % 2:
         return ordered[half]
     return (ordered[half - 1] + ordered[half]) / 2.0
+
 
 class LostFootholdReflex:
     """A supporting leg whose contact has been off for ``contact_loss_time`` steps again.
