@@ -40,6 +40,7 @@ from freegait import validation as v
 from freegait.command import CommandSchedule, schedule_from_tables
 from freegait.controller.config import ControllerConfig
 from freegait.errors import ScenarioError
+from freegait.robot.builtin import CONTROLLER_DEFAULTS
 from freegait.robot.loader import resolve_robot
 from freegait.robot.model import RobotModel
 from freegait.robot.stance import OVERRIDES as STANCE_OVERRIDES
@@ -271,18 +272,23 @@ def scenario_from_dict(
     initial = top.table("initial", _INITIAL_KEYS)
     path = Path(source_path) if source_path is not None else None
     kind, terrain_params = _parse_terrain(top.table("terrain"), seed)
+    robot_model = _robot_model(top.table("robot", _ROBOT_KEYS))
+    controller = {
+        **CONTROLLER_DEFAULTS.get(robot_model, {}),
+        **top.table("controller", ControllerConfig.field_names()).data,
+    }
     scenario = Scenario(
         schedule=schedule_from_tables(data.get("commands")),
         duration=top.real("duration", 20.0, lo=0, lo_open=True),
         sim=top.choice("sim", SIM_KINDS, "kinematic"),
         seed=seed,
         control_dt=top.real("control_dt", 0.01, lo=0, lo_open=True),
-        robot_model=_robot_model(top.table("robot", _ROBOT_KEYS)),
+        robot_model=robot_model,
         robot_overrides={k: x for k, x in top.get("robot", {}).items() if k != "model"},
         base_dir=str(path.parent) if path is not None else None,
         terrain_kind=kind,
         terrain_params=terrain_params,
-        controller=ControllerConfig(**top.table("controller", ControllerConfig.field_names()).data),
+        controller=ControllerConfig(**controller),
         mujoco=MujocoOptions.from_table(top.get("mujoco", {})),
         initial=_parse_initial(initial),
         initial_seed=initial.integer("seed", seed, lo=0),

@@ -173,8 +173,10 @@ class BodyMotion:
         com: Array,
         escaping: bool,
         unloading: int | None,
+        sway: Array | None = None,
     ) -> BodyStep:
-        """The body step of this tick."""
+        """The body step of this tick. ``sway``: a crawl's feet shift [m] toward the sway
+        a waiting lift needs (controller/crawl.py), tried before any other motion."""
         cfg = self._config
         if dt <= 0.0 or np.count_nonzero(legs.stance) < MIN_SUPPORT:
             return BodyStep(np.eye(4), False, False)
@@ -186,7 +188,9 @@ class BodyMotion:
         free = escaping or cfg.balance == "free"
         planar_rot, planar_shift = self._planar(dt, gain, legs.feet, plan, free)
         extra, extra_yaw = np.zeros(3), 0.0
-        if unloading is not None and not legs.swings:
+        if sway is not None:
+            extra = sway
+        elif unloading is not None and not legs.swings:
             extra = self._unload_shift(unloading, legs, plan, com, dt)
         elif cfg.balance == "trajectory" and not escaping and plan.moving:
             extra, extra_yaw = self._path_return(dt, odometry, plan)
@@ -197,6 +201,9 @@ class BodyMotion:
             options = [(planar_rot @ rot_z(extra_yaw), planar_shift + extra)]
         if np.any(extra) or extra_yaw != 0.0:
             options += [(planar_rot, planar_shift), (rot_z(extra_yaw), extra)]
+        if sway is not None and np.any(sway):
+            # The sway alone first: the balance's own pull would cancel it.
+            options = [(np.eye(3), sway), *options]
         wanted = self._size(*options[0])
         tick = self._tick(legs, support, gravity, com)
         for rot, shift in options:

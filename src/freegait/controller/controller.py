@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from freegait.command import DrivingCommand
 from freegait.controller.body import BodyMotion
 from freegait.controller.config import ControllerConfig
+from freegait.controller.crawl import Crawl, SwayRoom
 from freegait.controller.deadlock import DeadlockMonitor, Recovery
 from freegait.controller.footholds import FootholdSearch
 from freegait.controller.legs import Legs
@@ -98,6 +99,10 @@ class ControllerEvent:
     kind: str
 
 
+#: Legs of a robot that crawls (controller/crawl.py).
+CRAWL_LEGS = 4
+
+
 def _without(mask: NDArray[np.bool_], leg: int) -> NDArray[np.bool_]:
     """A copy of ``mask`` with ``leg`` cleared."""
     out = mask.copy()
@@ -154,6 +159,14 @@ class FreeGaitController:
         self._contacts = ContactFilter(robot.n_legs, cfg.contact_off_time)
         self._rolling = SoleRolling(robot, cfg.foot_radius or 0.0)
         self._legs = Legs(refs.copy())
+        # Four legs on the free gait crawl: every lift needs a sway, and the footholds
+        # decide whether one can be had (controller/crawl.py).
+        self._crawl = (
+            Crawl(self._ws.centre[:, :2].tolist(), self._ws.radius.tolist(),
+                  robot.neighbours.tolist(), cfg.stability_margin)
+            if robot.n_legs == CRAWL_LEGS and cfg.gait == "free" else None
+        )
+        self._rooms: list[SwayRoom] | None = None
         self._new_command = False
         #: Events since the last :meth:`drain_events`.
         self.events: list[ControllerEvent] = []
@@ -236,6 +249,7 @@ class FreeGaitController:
         body = self._body.step(
             dt, legs, plan, self._odometry, gravity=gravity, com=com,
             escaping=self._deadlock.escaping, unloading=self._step_rule.unloading,
+            sway=self._crawl_sway(dt),
         )
         escapes = self._deadlock.escapes
         self._deadlock.update(
@@ -312,7 +326,16 @@ class FreeGaitController:
             if best is not None and np.hypot(*(best[:2] - legs.feet[i, :2])) < threshold:
                 worth[i] = False
         rule = self._step_rule
-        if isinstance(rule, PeriodicStepRule):
+        self._rooms = None
+        if self._crawl is not None and legs.stance.all() and not legs.swings:
+            assert isinstance(rule, FreeStepRule)
+            self._rooms = self._crawl.rooms(legs.feet[:, :2].tolist(), (com[0], com[1]))
+            lifted = rule.decide_crawl(
+                t, legs, lags, worth,
+                lambda support: self._sensed_margin(support, com, gravity),
+                self._crawl.liftable(self._rooms, rule.unloading),
+            )
+        elif isinstance(rule, PeriodicStepRule):
             lifted = rule.decide(
                 t, legs, lags, worth, required_margin=self.config.min_margin,
                 margin_of=lambda s: static_margin(com, legs.feet[s & legs.bearing], gravity),
@@ -340,9 +363,45 @@ class FreeGaitController:
         legs = self._legs
         assert self._plan is not None
         legs.swings[leg] = self._footholds.start_swing(leg, legs.feet[leg], self._plan.aep[leg])
+        if self._crawl is not None:
+            self._crawl_footholds(leg, legs.swings[leg])
         legs.stance[leg] = False
         self._step_rule.forget(leg)
         self._event(leg, "lift")
+
+    def _crawl_sway(self, dt: float) -> Array | None:
+        """The feet shift [m] of this tick's crawl sway, or ``None`` when not crawling over
+        a leg that waits to lift."""
+        leg = self._step_rule.unloading
+        if self._rooms is None or leg is None or self._legs.swings:
+            return None
+        dx, dy = self._crawl.sway(self._rooms[leg], self.config.speed * dt)
+        return np.array([dx, dy, 0.0])
+
+    def _crawl_footholds(self, leg: int, swing: Swing) -> None:
+        """Order a crawling swing's candidates by the room they leave the next lift, and
+        hold them on the ground (planned against the other feet where they stand, they must
+        not move forward with the body)."""
+        legs, plan = self._legs, self._plan
+        assert self._crawl is not None and plan is not None
+        swing.ground_fixed = True
+        if not len(swing.candidates):
+            return
+        rule = self._step_rule
+        assert isinstance(rule, FreeStepRule)
+        lags, _ = lags_and_distances(legs, self._refs, plan)
+        helping = rule.stuck is not None and rule.stuck != leg
+        if helping:
+            next_leg = int(rule.stuck)
+        else:
+            next_leg = max((k for k in range(len(lags)) if k != leg), key=lambda k: lags[k])
+        com = self._com()
+        order = self._crawl.foothold_order(
+            leg, swing.candidates[:, :2].tolist(), legs.feet[:, :2].tolist(),
+            (float(com[0]), float(com[1])), next_leg, helping,
+            step_threshold(self.config, plan, self._ws),
+        )
+        swing.candidates = swing.candidates[order]
 
     def _restep(self, leg: int) -> None:
         """A supporting leg lost its foothold: it steps again, and the spot it lost is a

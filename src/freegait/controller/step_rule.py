@@ -58,6 +58,8 @@ class FreeStepRule:
 
     Attributes:
         unloading: the leg whose turn is kept while the body sways off it, if any.
+        stuck: on four legs, the leg whose turn it is but which has no room to lift, while
+            another leg steps to make room for it (:meth:`decide_crawl`); else ``None``.
     """
 
     def __init__(self, config: ControllerConfig, neighbours: NDArray[np.int64]) -> None:
@@ -67,11 +69,13 @@ class FreeStepRule:
         self._allowed_since: list[float | None] = [None] * n
         self._rest_until = np.full(n, -np.inf)
         self.unloading: int | None = None
+        self.stuck: int | None = None
 
     def reset(self) -> None:
         self._allowed_since = [None] * len(self._neighbours)
         self._rest_until[:] = -np.inf
         self.unloading = None
+        self.stuck = None
 
     def rest(self, leg: int, t: float) -> None:
         """``leg`` landed back from an aborted search at ``t`` [s]: it rests."""
@@ -136,4 +140,53 @@ class FreeStepRule:
             self.unloading = None
         elif keep not in blocked:
             self.unloading = int(max(blocked, key=lambda k: lags[k]))
+        return lifted
+
+    def decide_crawl(
+        self,
+        t: float,
+        legs: Legs,
+        lags: Array,
+        worth: NDArray[np.bool_],
+        margin_of: MarginOf,
+        liftable: list[bool],
+    ) -> list[int]:
+        """The step rule on four legs, all supporting (docs/controller.md, "Four legs").
+
+        One leg at a time has the turn: the one holding it while it still has room to lift
+        (``liftable``: a sway can give its lift the margin), else the most lagging leg that
+        is worth stepping and has room. When none has, the most lagging leg worth stepping
+        is ``stuck``, and one of its ring neighbours with room (else any other leg with room)
+        takes the turn to step for it. The leg with the turn lifts once the support left
+        keeps ``stability_margin``; until then it is ``unloading`` and the body sways.
+        """
+        resting = self.resting(t) & legs.stance
+        free = legs.stance & ~resting
+        keep = self.unloading
+        turn: int | None = None
+        if keep is not None and free[keep] and liftable[keep]:
+            turn = keep
+        else:
+            self.stuck = None
+            pool = [int(i) for i in np.flatnonzero(free & worth) if liftable[i]]
+            if pool:
+                turn = max(pool, key=lambda k: lags[k])
+            elif (free & worth).any():
+                stuck = int(max(np.flatnonzero(free & worth), key=lambda k: lags[k]))
+                helpers = [int(n) for n in self._neighbours[stuck] if free[n] and liftable[n]]
+                if not helpers:
+                    helpers = [int(i) for i in np.flatnonzero(free)
+                               if liftable[i] and i != stuck]
+                if helpers:
+                    turn = max(helpers, key=lambda k: lags[k])
+                    self.stuck = stuck
+        if turn is None:
+            self.unloading = None
+            return []
+        candidate = np.zeros(len(lags), dtype=bool)
+        candidate[turn] = True
+        lifted = choose_lifts(
+            candidate, lags, legs.stance, margin_of, self._config.stability_margin
+        )
+        self.unloading = None if lifted else turn
         return lifted

@@ -92,6 +92,9 @@ class Swing:
         liftoff_bears: the lift-off point is known to bear; false for a re-step of a lost
             foothold and once the ground refused the lift-off point: such a swing has
             nowhere to go back to and searches on until it lands.
+        ground_fixed: the candidates are spots on the ground, moved with the body like the
+            lift-off point (a crawl plans them against the other feet, controller/crawl.py),
+            instead of body-frame targets.
     """
 
     foot: Array
@@ -109,6 +112,7 @@ class Swing:
     catches: int = 0
     aborting: bool = False
     liftoff_bears: bool = True
+    ground_fixed: bool = False
 
     def set_phase(self, phase: SwingPhase) -> None:
         self.phase = phase
@@ -133,13 +137,16 @@ class Swing:
         """Carry the lift-off point along when the body moves by ``feet_transform``.
 
         It is fixed on the ground, so in the body frame it moves like the supporting feet.
-        The foot itself, the intended AEP and the candidates are body-frame targets; refused
+        The foot itself, the intended AEP and the candidates (unless ``ground_fixed``) are
+        body-frame targets; refused
         spots are kept in the odometry frame and need no update. A foot that has gone down
         into a hole (below both its lift-off point and its target by ``HOLE_DEPTH_M``) is
         held where it is on the ground while it is lowered or lifted out, so the body's
         motion does not drag it against the hole's wall.
         """
         self.liftoff = transform_points(feet_transform, self.liftoff)
+        if self.ground_fixed and len(self.candidates):
+            self.candidates = transform_points(feet_transform, self.candidates)
         if self.in_hole():
             self.foot[:2] = transform_points(feet_transform, self.foot)[:2]
 

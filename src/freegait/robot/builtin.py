@@ -115,6 +115,15 @@ BUILTIN_ROBOTS: dict[str, Callable[[], RobotModel]] = {
 }
 
 
+#: Controller settings a built-in robot walks with unless the scenario's ``[controller]``
+#: table sets them. The quadruped crawls one leg at a time, so its speed is one stroke per
+#: four swings: at the default 0.4 s swing it cannot cover 0.3 m in 6 s (docs/mujoco.md,
+#: "Random initial stances"); its short legs swing in 0.25 s.
+CONTROLLER_DEFAULTS: dict[str, dict[str, float]] = {
+    "quadruped": {"swing_time": 0.25},
+}
+
+
 def builtin_robot(name: str) -> RobotModel:
     """A built-in robot by name."""
     try:
