@@ -373,7 +373,7 @@ class FreeGaitController:
         """The feet shift [m] of this tick's crawl sway, or ``None`` when not crawling over
         a leg that waits to lift."""
         leg = self._step_rule.unloading
-        if self._rooms is None or leg is None or self._legs.swings:
+        if self._crawl is None or self._rooms is None or leg is None or self._legs.swings:
             return None
         dx, dy = self._crawl.sway(self._rooms[leg], self.config.speed * dt)
         return np.array([dx, dy, 0.0])
@@ -390,9 +390,10 @@ class FreeGaitController:
         rule = self._step_rule
         assert isinstance(rule, FreeStepRule)
         lags, _ = lags_and_distances(legs, self._refs, plan)
-        helping = rule.stuck is not None and rule.stuck != leg
-        if helping:
-            next_leg = int(rule.stuck)
+        stuck = rule.stuck
+        helping = stuck is not None and stuck != leg
+        if stuck is not None and helping:
+            next_leg = stuck
         else:
             next_leg = max((k for k in range(len(lags)) if k != leg), key=lambda k: lags[k])
         com = self._com()
