@@ -150,9 +150,15 @@ class BodyMotion:
     """
 
     def __init__(
-        self, config: ControllerConfig, refs: Array, workspaces: CylinderWorkspaces, length: float
+        self,
+        config: ControllerConfig,
+        refs: Array,
+        workspaces: CylinderWorkspaces,
+        length: float,
+        crawling: bool = False,
     ) -> None:
         self._config = config
+        self._crawling = crawling
         self._refs = refs
         self._ws = workspaces
         self._length = length
@@ -294,8 +300,13 @@ class BodyMotion:
         """The least static margin [m] a body step may leave: ``min_margin``, or
         ``stability_margin`` while a swing searches among holes (refused, or a re-step):
         such a swing can last seconds, and a body walking on toward the edge of the
-        support the whole time tips over it in physics."""
+        support the whole time tips over it in physics. A crawl keeps half way between the
+        two through every swing: on three feet, walking on to ``min_margin`` tipped the
+        quadruped toward the swinging leg in physics, and ``stability_margin`` slowed it
+        (docs/mujoco.md, "Random initial stances")."""
         cfg = self._config
+        if self._crawling and legs.swings:
+            return 0.5 * (cfg.min_margin + cfg.stability_margin)
         searching = any(w.searching for w in legs.swings.values())
         return cfg.stability_margin if searching else cfg.min_margin
 

@@ -152,7 +152,6 @@ class FreeGaitController:
                 PeriodicGait.build(cfg.gait, robot.n_legs, cfg.duty_factor), cfg.swing_time
             )
         )
-        self._body = BodyMotion(cfg, refs, self._ws, self._length)
         self._lost = LostFootholdReflex(cfg, robot.neighbours, self._limits.bottom_z)
         self._catch = CatchReflex(cfg)
         self._deadlock = DeadlockMonitor(cfg, self._length)
@@ -167,6 +166,9 @@ class FreeGaitController:
             if robot.n_legs == CRAWL_LEGS and cfg.gait == "free" else None
         )
         self._rooms: list[SwayRoom] | None = None
+        self._body = BodyMotion(
+            cfg, refs, self._ws, self._length, crawling=self._crawl is not None
+        )
         self._new_command = False
         #: Events since the last :meth:`drain_events`.
         self.events: list[ControllerEvent] = []
