@@ -208,8 +208,9 @@ class BodyMotion:
         if np.any(extra) or extra_yaw != 0.0:
             options += [(planar_rot, planar_shift), (rot_z(extra_yaw), extra)]
         if sway is not None and np.any(sway):
-            # The sway alone first: the balance's own pull would cancel it.
-            options = [(np.eye(3), sway), *options]
+            # The sway alone first (the balance's own pull would cancel it), then with the
+            # balance, then the balance alone; the list above ends with the sway alone again.
+            options = [(np.eye(3), sway), options[0], options[1]]
         wanted = self._size(*options[0])
         tick = self._tick(legs, support, gravity, com)
         for rot, shift in options:
