@@ -242,10 +242,26 @@ def test_the_quadruped_crawls_away_from_a_stance_that_held_it() -> None:
     assert m["steps"] >= 12
 
 
-def test_the_quadruped_walks_with_its_own_swing_time_unless_told() -> None:
+def test_the_quadruped_lifts_at_its_own_margin_where_two_centimetres_hold_it() -> None:
+    # Random stance 2: every lift the crawl could make room for needed less than the 2 cm
+    # (plus the turn's extra) the other robots lift at; at the quadruped's 1.5 cm it walks.
+    held = _walk(2, stability_margin=0.02)
+    assert held["displacement_m"] < 0.1
+    m = _walk(2)
+    assert m["falls"] == 0
+    assert m["displacement_m"] >= 0.3
+
+
+def test_the_quadruped_walks_with_its_own_settings_unless_told() -> None:
     d = {"robot": {"model": "quadruped"}, "commands": [{"t": 0.0, "radius": float("inf")}]}
-    assert scenario_from_dict(d).controller.swing_time == 0.25
+    own = scenario_from_dict(d).controller
+    assert (own.swing_time, own.stability_margin) == (0.25, 0.015)
     d["controller"] = {"swing_time": 0.4}
-    assert scenario_from_dict(d).controller.swing_time == 0.4
+    told = scenario_from_dict(d).controller
+    assert (told.swing_time, told.stability_margin) == (0.4, 0.015)
+    d["controller"] = {"stability_margin": 0.02}
+    assert scenario_from_dict(d).controller.stability_margin == 0.02
     d = {"robot": {"model": "hexapod"}, "commands": [{"t": 0.0, "radius": float("inf")}]}
-    assert scenario_from_dict(d).controller.swing_time == ControllerConfig().swing_time
+    plain = scenario_from_dict(d).controller
+    assert plain.swing_time == ControllerConfig().swing_time
+    assert plain.stability_margin == ControllerConfig().stability_margin
