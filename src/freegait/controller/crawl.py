@@ -7,7 +7,7 @@ keeping every supporting foot in its workspace cylinder, and the margin reached 
 
 That best margin does not change when the body translates inside its workspaces: only where
 the feet stand decides it. So the crawl chooses each landing foothold for the room it leaves
-the lifts that follow (:func:`least_room`), sways toward the best shift before a lift, and
+the lifts that follow (:meth:`Crawl.foothold_order`), sways toward the best shift before a lift, and
 passes the turn to a leg that has room when the one whose turn it is has none
 (docs/controller.md, "Four legs").
 

@@ -138,11 +138,10 @@ class Swing:
 
         It is fixed on the ground, so in the body frame it moves like the supporting feet.
         The foot itself, the intended AEP and the candidates (unless ``ground_fixed``) are
-        body-frame targets; refused
-        spots are kept in the odometry frame and need no update. A foot that has gone down
-        into a hole (below both its lift-off point and its target by ``HOLE_DEPTH_M``) is
-        held where it is on the ground while it is lowered or lifted out, so the body's
-        motion does not drag it against the hole's wall.
+        body-frame targets; refused spots are kept in the odometry frame and need no update.
+        A foot that has gone down into a hole (below both its lift-off point and its target
+        by ``HOLE_DEPTH_M``) is held where it is on the ground while it is lowered or lifted
+        out, so the body's motion does not drag it against the hole's wall.
         """
         self.liftoff = transform_points(feet_transform, self.liftoff)
         if self.ground_fixed and len(self.candidates):
