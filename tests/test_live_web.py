@@ -144,9 +144,14 @@ def test_drive_web_in_headless_chromium(tmp_path):
             page = browser.new_page(viewport={"width": 800, "height": 500})
             page.goto(f"http://{address}/")
             page.wait_for_function("window.freegaitView !== undefined", timeout=TIMEOUT_S * 1e3)
-            start = _state(address)
             page.keyboard.down("w")
             deadline = time.monotonic() + TIMEOUT_S
+            # Count from when the key's command is in force: on a loaded machine the key
+            # press reaches the loop late, and the simulation runs on meanwhile.
+            start = _state(address)
+            while not start["command"].startswith("straight") and time.monotonic() < deadline:
+                time.sleep(0.02)
+                start = _state(address)
             # Hold the key for 3 s of simulated time (wall time on a loaded machine varies).
             while _state(address)["t"] - start["t"] < 3.0 and time.monotonic() < deadline:
                 time.sleep(0.05)
