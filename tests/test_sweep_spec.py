@@ -204,3 +204,14 @@ def test_example_sweep_is_valid() -> None:
     assert [a.name for a in spec.cell_axes] == ["terrain.density", "commands"]
     scenarios = build_scenarios(spec, expand(spec))
     assert {s.terrain_params["density"] for s in scenarios} == {0.0, 0.1, 0.2, 0.3, 0.4, 0.5}
+
+
+def test_the_timed_study_is_480_mujoco_episodes_of_15_s() -> None:
+    # docs/performance.md times this study; its size is what the figure means.
+    root = Path(__file__).resolve().parents[1]
+    spec = load_sweep(root / "benchmarks/study480.toml")
+    assert spec.n_episodes == 480
+    scenarios = build_scenarios(spec, expand(spec))
+    assert {s.sim for s in scenarios} == {"mujoco"}
+    assert {s.duration for s in scenarios} == {15.0}
+    assert {s.terrain_params["density"] for s in scenarios} == {0.1, 0.2, 0.3, 0.4}
