@@ -6,7 +6,8 @@ every metric (wall-clock time excluded) and a SHA-256 of every logged array.
 Floating-point results depend on the numeric platform: NumPy picks its arctangent and
 exponential kernels by the CPU's vector extensions (AVX-512 or not), OpenBLAS its matrix
 kernels, and MuJoCo's version its physics. The file holds one record per platform (NumPy
-and MuJoCo versions, the vector extensions NumPy dispatches to, the machine). On a platform
+and MuJoCo versions, the vector extensions NumPy dispatches to, the kernel set OpenBLAS
+chose for the CPU, the machine; the first record predates that last key). On a platform
 that has a record every episode must match it bit for bit. On any other platform the first
 record is the reference: a kinematic episode must take the same decisions (every discrete
 logged array bit for bit, every integer metric equal) and agree on every real metric to
@@ -23,6 +24,7 @@ the reference is added beside it with ``FREEGAIT_GOLDEN_ADD_PLATFORM=1``.
 
 from __future__ import annotations
 
+import ctypes
 import fcntl
 import hashlib
 import json
@@ -62,6 +64,25 @@ REAL_ABS = 1e-9
 MUJOCO_DISTANCE_REL = 0.05
 
 
+def blas_core() -> str | None:
+    """The kernel set NumPy's OpenBLAS chose for this CPU (``None`` if it cannot be asked).
+
+    OpenBLAS picks its kernels by CPU model, not by vector extensions alone. An AMD EPYC of
+    family 26 (it runs the Haswell kernels) matched the record of an EPYC with the same
+    extensions and libraries bit for bit in MuJoCo, but its kinematic episodes differed in
+    their last bits (the kinematic simulator's Kabsch fit is an SVD in OpenBLAS's LAPACK):
+    the kernel set is the part of the platform the key did not name before."""
+    libs = Path(np.__file__).resolve().parent.parent / "numpy.libs"
+    for lib in sorted(libs.glob("*openblas*")):
+        for name in ("scipy_openblas_get_corename64_", "openblas_get_corename64_",
+                     "openblas_get_corename"):
+            func = getattr(ctypes.CDLL(str(lib)), name, None)
+            if func is not None:
+                func.restype = ctypes.c_char_p
+                return str(func().decode())
+    return None
+
+
 def numeric_platform() -> dict[str, Any]:
     """What decides the last bits of a result: library versions and vector kernels."""
     import mujoco
@@ -73,6 +94,7 @@ def numeric_platform() -> dict[str, Any]:
         "python": f"{sys.version_info.major}.{sys.version_info.minor}",
         "machine": platform.machine(),
         "simd": [k for k in __cpu_dispatch__ if __cpu_features__.get(k)],
+        "blas_core": blas_core(),
     }
 
 
