@@ -7,7 +7,7 @@ Floating-point results depend on the numeric platform: NumPy picks its arctangen
 exponential kernels by the CPU's vector extensions (AVX-512 or not), OpenBLAS its matrix
 kernels, and MuJoCo's version its physics. The file holds one record per platform (NumPy
 and MuJoCo versions, the vector extensions NumPy dispatches to, the kernel set OpenBLAS
-chose for the CPU, the machine; the first record predates that last key). On a platform
+chose for the CPU, the machine). On a platform
 that has a record every episode must match it bit for bit. On any other platform the first
 record is the reference: a kinematic episode must take the same decisions (every discrete
 logged array bit for bit, every integer metric equal) and agree on every real metric to
@@ -68,10 +68,10 @@ def blas_core() -> str | None:
     """The kernel set NumPy's OpenBLAS chose for this CPU (``None`` if it cannot be asked).
 
     OpenBLAS picks its kernels by CPU model, not by vector extensions alone. An AMD EPYC of
-    family 26 (it runs the Haswell kernels) matched the record of an EPYC with the same
-    extensions and libraries bit for bit in MuJoCo, but its kinematic episodes differed in
-    their last bits (the kinematic simulator's Kabsch fit is an SVD in OpenBLAS's LAPACK):
-    the kernel set is the part of the platform the key did not name before."""
+    family 26 runs its Haswell kernels, and its kinematic episodes differed in their last
+    bits from the record made with the SkylakeX kernels (the kinematic simulator's Kabsch
+    fit is an SVD in OpenBLAS's LAPACK); with ``OPENBLAS_CORETYPE=SkylakeX`` the same host
+    reproduces that record bit for bit."""
     libs = Path(np.__file__).resolve().parent.parent / "numpy.libs"
     for lib in sorted(libs.glob("*openblas*")):
         for name in ("scipy_openblas_get_corename64_", "openblas_get_corename64_",
