@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import ctypes
 import fcntl
+import functools
 import hashlib
 import json
 import math
@@ -64,6 +65,7 @@ REAL_ABS = 1e-9
 MUJOCO_DISTANCE_REL = 0.05
 
 
+@functools.cache
 def blas_core() -> str | None:
     """The kernel set NumPy's OpenBLAS chose for this CPU (``None`` if it cannot be asked).
 
@@ -74,9 +76,10 @@ def blas_core() -> str | None:
     reproduces that record bit for bit."""
     libs = Path(np.__file__).resolve().parent.parent / "numpy.libs"
     for lib in sorted(libs.glob("*openblas*")):
+        loaded = ctypes.CDLL(str(lib))
         for name in ("scipy_openblas_get_corename64_", "openblas_get_corename64_",
                      "openblas_get_corename"):
-            func = getattr(ctypes.CDLL(str(lib)), name, None)
+            func = getattr(loaded, name, None)
             if func is not None:
                 func.restype = ctypes.c_char_p
                 return str(func().decode())
