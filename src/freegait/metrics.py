@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from freegait.command import CommandSchedule, DrivingCommand
+from freegait.footing import hole_stance_metrics
 from freegait.geometry import wrap_angle
 from freegait.log import EpisodeLog
 from freegait.paths import (
@@ -252,7 +253,8 @@ def compute_metrics(
             limit), ``stroke`` [m] and ``swing_time`` [s] (for ``tripod_speed_mps``), and
             the pose after reset (``initial_body_xyz``, ``initial_body_rpy``).
         schedule: the commands the log's ``command_index`` refers to.
-        terrain: the terrain, if known; adds ``terrain_kind``.
+        terrain: the terrain, if known; adds ``terrain_kind`` and the supporting feet's
+            time in holes (:func:`freegait.footing.hole_stance_metrics`).
     """
     paths = segment_paths(log, schedule)
     found: dict[str, Any] = {
@@ -268,6 +270,7 @@ def compute_metrics(
     metrics = {key: found[key] for key in METRIC_KEYS}
     if terrain is not None and hasattr(terrain, "kind"):
         metrics["terrain_kind"] = str(terrain.kind)
+        metrics.update(hole_stance_metrics(log, terrain, _dt(log)))
     return metrics
 
 
