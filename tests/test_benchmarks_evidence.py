@@ -33,6 +33,7 @@ def _load(name: str) -> ModuleType:
 tracking = _load("tracking")
 storm = _load("storm")
 stances = _load("random_stances")
+holes = _load("hole_stance")
 
 
 @pytest.mark.parametrize(("script", "args", "field"), [
@@ -46,11 +47,17 @@ stances = _load("random_stances")
     ("random_stances", ["--least", "0"], "--least"),
     ("random_stances", ["--workers", "two"], "--workers"),
     ("random_stances", ["--robots", "dog"], "--robots"),
+    ("hole_stance", ["--densities", "1.0"], "--densities"),
+    ("hole_stance", ["--seeds", "0"], "--seeds"),
+    ("hole_stance", ["--set", "speed"], "--set"),
+    ("hole_stance", ["--set", "speed=[1,"], "--set"),
+    ("hole_stance", ["--commands", "zigzag"], "--commands"),
 ])
 def test_bad_arguments_exit_2_naming_the_option(
     script: str, args: list[str], field: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    module = {"tracking": tracking, "storm": storm, "random_stances": stances}[script]
+    module = {"tracking": tracking, "storm": storm, "random_stances": stances,
+              "hole_stance": holes}[script]
     with pytest.raises(SystemExit) as exc:
         module.parser().parse_args(args)
     assert exc.value.code == 2
@@ -141,3 +148,45 @@ def test_stance_summary_passes_on_net_displacement_and_no_fall() -> None:
     assert got["runs"] == 4 and got["passed"] == 2 and got["falls"] == 1
     assert got["failing"] == [1, 2]
     assert got["min_m"] == 0.29 and got["median_m"] == pytest.approx((0.3 + 0.5) / 2)
+
+
+def test_hole_stance_scenarios_are_the_study_shape_with_the_settings_given() -> None:
+    settings = dict(holes.parser().parse_args(
+        ["--set", "speed=0.1", "--set", 'gait="tripod_adaptive"']).set)
+    assert settings == {"speed": 0.1, "gait": "tripod_adaptive"}
+    for commands in holes.COMMANDS:
+        scenario = scenario_from_dict(
+            holes.scenario_dict("mujoco", 0.3, 7, commands, 15.0, settings))
+        assert scenario.terrain_kind == "forbidden_cells"
+        assert scenario.terrain_params["density"] == 0.3
+        assert scenario.terrain_params["seed"] == 7
+        assert scenario.controller.speed == 0.1 and scenario.controller.gait == "tripod_adaptive"
+    turn = scenario_from_dict(holes.scenario_dict("kinematic", 0.2, 0, "turn", 15.0, {}))
+    assert turn.schedule.times == (0.0, 5.0) and turn.schedule.commands[1].radius == 0.5
+
+
+def test_hole_stance_bad_setting_is_one_line_exit_2_before_any_run(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(sys, "argv", ["hole_stance.py", "--set", "spead=0.1"])
+    monkeypatch.setattr(holes, "ProcessPoolExecutor", None)  # no run may start
+    with pytest.raises(SystemExit) as exc:
+        holes.main()
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--set" in err and "controller.spead" in err
+
+
+def test_hole_stance_summary_counts_and_means() -> None:
+    def run(falls: int, stalled: bool, stance: float, longest: float) -> dict[str, object]:
+        return {"falls": falls, "stalled": stalled, "displacement_m": 1.0,
+                "hole_stance_s": stance, "longest_hole_stance_s": longest}
+
+    got = holes.summary([run(0, False, 0.5, 0.3), run(1, True, 8.0, 5.0),
+                         run(0, True, 4.0, 1.0), run(0, False, 2.5, 2.5)])
+    assert (got["runs"], got["succeed"], got["fell"], got["stalled"]) == (4, 2, 1, 2)
+    assert got["hole_stance_s"] == pytest.approx(15.0)
+    assert got["hole_stance_ok_s"] == pytest.approx(1.5)
+    assert got["hole_stance_failed_s"] == pytest.approx(6.0)
+    assert (got["held_ok"], got["held_failed"]) == (1, 1)
+    assert holes.summary([run(1, False, 0.0, 0.0)])["hole_stance_ok_s"] is None
