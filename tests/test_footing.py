@@ -96,3 +96,15 @@ def test_episode_metrics_carry_it_when_the_terrain_is_known() -> None:
     assert "hole_stance_s" not in compute_metrics(log, schedule)
     level = flat()
     assert compute_metrics(log, schedule, level)["hole_stance_s"] == 0.0
+
+
+def test_a_log_longer_than_a_block_is_judged_tick_by_tick_the_same(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    terrain = _terrain()
+    feet, stance = _episode(terrain)
+    whole = feet_in_holes(_log(feet, stance), terrain)
+    import freegait.footing as footing
+
+    monkeypatch.setattr(footing, "BLOCK_TICKS", 7)  # blocks that split the hole stretches
+    assert np.array_equal(feet_in_holes(_log(feet, stance), terrain), whole)

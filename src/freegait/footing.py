@@ -22,16 +22,26 @@ from freegait.progress import longest_run
 IN_HOLE_DEPTH_M = 0.01
 
 
+#: Ticks whose feet are queried at once: a terrain query's temporaries grow with the number
+#: of points (a rough surface's about 200 bytes each), so an hour-long log goes in blocks.
+BLOCK_TICKS = 1024
+
+
 def feet_in_holes(log: EpisodeLog, terrain: Any) -> NDArray[np.bool_]:
     """(T, n) which feet are in a hole each tick: over a hole and ``IN_HOLE_DEPTH_M`` below
     the surface around it. All False on a terrain without holes."""
     feet = np.asarray(log.feet_in_world, dtype=float)
+    inside = np.zeros(feet.shape[:2], dtype=bool)
     if not getattr(terrain, "has_holes", False) or feet.size == 0:
-        return np.zeros(feet.shape[:2], dtype=bool)
-    x, y, z = (feet[:, :, i].ravel() for i in range(3))
-    over = ~np.asarray(terrain.solid(x, y), dtype=bool)
-    surface = np.asarray(terrain.hole_floor(x, y), dtype=float) + float(terrain.hole_depth)
-    inside: NDArray[np.bool_] = (over & (z < surface - IN_HOLE_DEPTH_M)).reshape(feet.shape[:2])
+        return inside
+    depth = float(terrain.hole_depth)
+    for start in range(0, len(feet), BLOCK_TICKS):
+        block = feet[start:start + BLOCK_TICKS]
+        x, y, z = (block[:, :, i].ravel() for i in range(3))
+        over = ~np.asarray(terrain.solid(x, y), dtype=bool)
+        surface = np.asarray(terrain.hole_floor(x, y), dtype=float) + depth
+        inside[start:start + len(block)] = (over & (z < surface - IN_HOLE_DEPTH_M)).reshape(
+            block.shape[:2])
     return inside
 
 
