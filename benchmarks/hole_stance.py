@@ -16,11 +16,11 @@ variant is compared on the same runs::
 from __future__ import annotations
 
 import argparse
+import tomllib
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
-import tomlkit
 from cli_args import at_least, positive
 
 from freegait.errors import FreegaitError
@@ -42,10 +42,10 @@ def controller_setting(text: str) -> tuple[str, Any]:
     if not sep or not key.strip():
         raise argparse.ArgumentTypeError(f"must be KEY=VALUE, got {text!r}")
     try:
-        parsed = tomlkit.parse(f"v = {value.strip()}")["v"]
-    except Exception as exc:  # tomlkit raises several parse error types
+        parsed = tomllib.loads(f"v = {value.strip()}")["v"]
+    except tomllib.TOMLDecodeError as exc:
         raise argparse.ArgumentTypeError(f"{key.strip()}: not a TOML value: {value!r}") from exc
-    return key.strip(), parsed.unwrap() if hasattr(parsed, "unwrap") else parsed
+    return key.strip(), parsed
 
 
 def density(text: str) -> float:

@@ -20,8 +20,6 @@ from freegait.progress import longest_run
 #: A foot centre this far [m] below the surface around a hole, over the hole, is in it (a
 #: foot standing on the ground has its centre at or above the surface).
 IN_HOLE_DEPTH_M = 0.01
-
-
 #: Ticks whose feet are queried at once: a terrain query's temporaries grow with the number
 #: of points (a rough surface's about 200 bytes each), so an hour-long log goes in blocks.
 BLOCK_TICKS = 1024
