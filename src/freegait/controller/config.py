@@ -16,7 +16,7 @@ _COUNTS = {"search_rings": 1, "swing_budget_refusals": 1, "catch_budget": 1, "ho
 _NON_NEGATIVE = {"duty_delay": "", "min_step": "", "lag_tolerance": "", "contact_off_time": "",
                  "return_rest_time": "", "press_depth": "", "sink_depth": "", "probe_depth": "",
                  "stability_margin": "m", "foot_radius": "m",
-                 "min_margin": "m"}
+                 "min_margin": "m", "caution_time": "s"}
 #: Fields checked together by :func:`~freegait.controller.periodic.validate_gait`.
 _GAIT_FIELDS = ("gait", "duty_factor")
 
@@ -100,6 +100,11 @@ class ControllerConfig:
             supporting foot's target rolls with its sphere so that the sole does not slide
             (0: point feet; ``None``: the simulator's feet, 1 cm spheres in MuJoCo and
             points in the kinematic simulator). Set it to a real robot's sole radius.
+        caution_time: where the ground refuses footholds the body slows down: its progress
+            rate is scaled by ``1 / (1 + r)``, ``r`` the refusals counted with an
+            exponential decay of this time constant [s] (controller/caution.py; 0, the
+            default: never).
+        caution_floor: the least share of the progress rate caution leaves, in (0, 1].
     """
 
     speed: float = 0.4
@@ -141,6 +146,8 @@ class ControllerConfig:
     progress_threshold: float = 0.01
     use_gyro: bool = True
     foot_radius: float | None = None
+    caution_time: float = 0.0
+    caution_floor: float = 0.5
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -175,7 +182,7 @@ def _check_field(name: str, value: object) -> None:
         validation.integer(value, field, lo=_COUNTS[name])
     elif name == "use_gyro":
         validation.boolean(value, field)
-    elif name == "stroke_fraction":
+    elif name in ("stroke_fraction", "caution_floor"):
         validation.real(value, field, lo=0.0, hi=1.0, lo_open=True)
     elif name in _NON_NEGATIVE:
         validation.real(value, field, lo=0.0, unit=_NON_NEGATIVE[name])

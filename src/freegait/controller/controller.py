@@ -14,13 +14,14 @@ One tick, top to bottom (docs/controller.md has the map of files and equations):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
 
 from freegait.command import DrivingCommand
 from freegait.controller.body import BodyMotion
+from freegait.controller.caution import Caution
 from freegait.controller.config import ControllerConfig
 from freegait.controller.crawl import Crawl, SwayRoom
 from freegait.controller.deadlock import DeadlockMonitor, Recovery
@@ -155,6 +156,7 @@ class FreeGaitController:
         self._lost = LostFootholdReflex(cfg, robot.neighbours, self._limits.bottom_z)
         self._catch = CatchReflex(cfg)
         self._deadlock = DeadlockMonitor(cfg, self._length)
+        self._caution = Caution(cfg.caution_time, cfg.caution_floor)
         self._contacts = ContactFilter(robot.n_legs, cfg.contact_off_time)
         self._rolling = SoleRolling(robot, cfg.foot_radius or 0.0)
         self._legs = Legs(refs.copy())
@@ -190,7 +192,7 @@ class FreeGaitController:
         self.events = []
         for role in (
             self._footholds, self._step_rule, self._body, self._lost, self._catch,
-            self._deadlock, self._odometry, self._contacts, self._rolling,
+            self._deadlock, self._odometry, self._contacts, self._rolling, self._caution,
         ):
             role.reset()
 
@@ -248,8 +250,11 @@ class FreeGaitController:
             self._footholds.catch_target(leg, legs.swings[leg])
             self._event(leg, "catch")
         self._decide_lifts(t, plan, gravity, com)
+        # Caution slows only the body; the deadlock judge still expects the command's rate.
+        share = self._caution.update(dt, self._footholds.retries)
+        body_plan = replace(plan, rate=plan.rate * share) if share < 1.0 and plan.moving else plan
         body = self._body.step(
-            dt, legs, plan, self._odometry, gravity=gravity, com=com,
+            dt, legs, body_plan, self._odometry, gravity=gravity, com=com,
             escaping=self._deadlock.escaping, unloading=self._step_rule.unloading,
             sway=self._crawl_sway(dt),
         )
