@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import tomllib
 from collections.abc import Callable
+from typing import Any
 
 
 def positive(text: str) -> float:
@@ -25,3 +27,23 @@ def at_least(least: int) -> Callable[[str], int]:
 
     parse.__name__ = f"integer >= {least}"
     return parse
+
+
+def controller_setting(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` with a TOML value, as an argparse type."""
+    key, sep, value = text.partition("=")
+    if not sep or not key.strip():
+        raise argparse.ArgumentTypeError(f"must be KEY=VALUE, got {text!r}")
+    try:
+        parsed = tomllib.loads(f"v = {value.strip()}")["v"]
+    except tomllib.TOMLDecodeError as exc:
+        raise argparse.ArgumentTypeError(f"{key.strip()}: not a TOML value: {value!r}") from exc
+    return key.strip(), parsed
+
+
+def density(text: str) -> float:
+    """A share of holes in [0, 1)."""
+    value = float(text)
+    if not 0.0 <= value < 1.0:
+        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text}")
+    return value

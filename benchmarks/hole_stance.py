@@ -16,12 +16,11 @@ variant is compared on the same runs::
 from __future__ import annotations
 
 import argparse
-import tomllib
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
-from cli_args import at_least, positive
+from cli_args import at_least, controller_setting, density, positive
 
 from freegait.errors import FreegaitError
 from freegait.run import run_episode
@@ -34,26 +33,6 @@ COMMANDS: dict[str, list[dict[str, float]]] = {
 }
 #: A run "holds a foot in a hole" when one supporting foot stays in one this long [s].
 LONG_HOLE_STANCE_S = 2.0
-
-
-def controller_setting(text: str) -> tuple[str, Any]:
-    """``KEY=VALUE`` with a TOML value, as an argparse type."""
-    key, sep, value = text.partition("=")
-    if not sep or not key.strip():
-        raise argparse.ArgumentTypeError(f"must be KEY=VALUE, got {text!r}")
-    try:
-        parsed = tomllib.loads(f"v = {value.strip()}")["v"]
-    except tomllib.TOMLDecodeError as exc:
-        raise argparse.ArgumentTypeError(f"{key.strip()}: not a TOML value: {value!r}") from exc
-    return key.strip(), parsed
-
-
-def density(text: str) -> float:
-    """A share of holes in [0, 1)."""
-    value = float(text)
-    if not 0.0 <= value < 1.0:
-        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {text}")
-    return value
 
 
 def parser() -> argparse.ArgumentParser:

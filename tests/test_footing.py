@@ -104,7 +104,5 @@ def test_a_log_longer_than_a_block_is_judged_tick_by_tick_the_same(
     terrain = _terrain()
     feet, stance = _episode(terrain)
     whole = feet_in_holes(_log(feet, stance), terrain)
-    import freegait.footing as footing
-
-    monkeypatch.setattr(footing, "BLOCK_TICKS", 7)  # blocks that split the hole stretches
+    monkeypatch.setattr("freegait.footing.BLOCK_TICKS", 7)  # blocks that split the hole stretches
     assert np.array_equal(feet_in_holes(_log(feet, stance), terrain), whole)
