@@ -16,6 +16,14 @@ def positive(text: str) -> float:
     return value
 
 
+def non_negative(text: str) -> float:
+    """A number >= 0 (NaN refused)."""
+    value = float(text)
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
+    return value
+
+
 def at_least(least: int) -> Callable[[str], int]:
     """An integer >= ``least``, as an argparse type."""
 

@@ -7,10 +7,13 @@ A run succeeds with no fall and no stall. Besides the rates, it prints the suppo
 feet's time in holes (``hole_stance_s``, ``longest_hole_stance_s``: docs/mujoco.md, "Feet
 that stand in holes"), which separates failing runs from the others more sharply than the
 rates do. ``--set KEY=VALUE`` changes a ``[controller]`` setting (a TOML value), so that a
-variant is compared on the same runs::
+variant is compared on the same runs. ``--seen-footholds MARGIN`` lends the controller
+perfect perception of the simulated terrain, clear of holes' edges by ``MARGIN`` [m]
+(docs/mujoco.md, "Footholds seen"): what a robot that sees every hole would do::
 
     MUJOCO_GL=egl .venv/bin/python benchmarks/hole_stance.py [--densities 0.2] [--seeds 60]
     MUJOCO_GL=egl .venv/bin/python benchmarks/hole_stance.py --set speed=0.1
+    MUJOCO_GL=egl .venv/bin/python benchmarks/hole_stance.py --seen-footholds 0.015
 """
 
 from __future__ import annotations
@@ -20,11 +23,13 @@ from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
-from cli_args import at_least, controller_setting, density, positive
+from cli_args import at_least, controller_setting, density, non_negative, positive
 
+from freegait.episode import EpisodeStepper
 from freegait.errors import FreegaitError
 from freegait.run import run_episode
 from freegait.scenario import scenario_from_dict
+from freegait.sim.seen_footholds import GroundTruthFootholds
 
 #: Command lists by name: straight, and a turn to the left at 5 s.
 COMMANDS: dict[str, list[dict[str, float]]] = {
@@ -45,6 +50,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=at_least(1), default=2)
     p.add_argument("--set", type=controller_setting, action="append", default=[],
                    metavar="KEY=VALUE", help="a [controller] setting (repeatable)")
+    p.add_argument("--seen-footholds", type=non_negative, default=None, metavar="MARGIN",
+                   help="footholds seen on the simulated terrain, MARGIN [m] from holes")
     return p
 
 
@@ -60,10 +67,21 @@ def scenario_dict(sim: str, cells_density: float, seed: int, commands: str, dura
     }
 
 
-def _episode(job: tuple[str, float, int, str, float, dict[str, Any]]) -> dict[str, Any]:
-    m = run_episode(scenario_from_dict(scenario_dict(*job)), progress=False).metrics
+def _episode(
+    job: tuple[str, float, int, str, float, dict[str, Any], float | None],
+) -> dict[str, Any]:
+    *scenario, margin = job
+
+    def see(episode: EpisodeStepper) -> None:
+        if margin is not None:
+            episode.controller.use_foothold_classifier(
+                GroundTruthFootholds(episode.sim, episode.terrain, margin)
+            )
+
+    m = run_episode(scenario_from_dict(scenario_dict(*scenario)), progress=False,
+                    setup=see).metrics
     return {k: m[k] for k in ("falls", "stalled", "displacement_m", "hole_stance_s",
-                              "longest_hole_stance_s")}
+                              "longest_hole_stance_s", "foothold_retries")}
 
 
 def summary(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
@@ -86,6 +104,7 @@ def summary(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "held_ok": sum(h and g for h, g in zip(held, ok, strict=True)),
         "held_failed": sum(h and not g for h, g in zip(held, ok, strict=True)),
         "mean_displacement_m": sum(r["displacement_m"] for r in runs) / len(runs),
+        "refusals_per_run": sum(r["foothold_retries"] for r in runs) / len(runs),
     }
 
 
@@ -98,26 +117,28 @@ def main() -> None:
     settings = dict(args.set)
     names = list(COMMANDS) if args.commands == "both" else [args.commands]
     cells = [(d, c) for d in args.densities for c in names]
-    jobs = [(args.sim, d, s, c, args.duration, settings)
+    jobs = [(args.sim, d, s, c, args.duration, settings, args.seen_footholds)
             for d, c in cells for s in range(args.seeds)]
     try:  # a bad --set is one line and exit 2, before any run
-        scenario_from_dict(scenario_dict(*jobs[0]))
+        scenario_from_dict(scenario_dict(*jobs[0][:-1]))
     except FreegaitError as exc:
         parser().exit(2, f"hole_stance.py: error: argument --set: {exc}\n")
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(_episode, jobs))
+    seen = ("blind" if args.seen_footholds is None
+            else f"footholds seen {args.seen_footholds:g} m clear of holes")
     print(f"{args.sim}, {args.duration:g} s, terrain seeds 0-{args.seeds - 1}, "
-          f"controller settings {settings or 'default'}\n")
+          f"controller settings {settings or 'default'}, {seen}\n")
     print("| density | command | succeed | with a fall | stalled | hole stance, all runs [s] "
           "| mean per succeeding / failing run [s] | runs with a foot 2 s in a hole, "
-          "succeeding / failing | mean displacement [m] |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "succeeding / failing | mean displacement [m] | refusals per run |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for i, (d, c) in enumerate(cells):
         s = summary(results[i * args.seeds:(i + 1) * args.seeds])
         print(f"| {d:g} | {c} | {s['succeed']} of {s['runs']} | {s['fell']} | {s['stalled']} "
               f"| {s['hole_stance_s']:.1f} | {_cell(s['hole_stance_ok_s'])} / "
               f"{_cell(s['hole_stance_failed_s'])} | {s['held_ok']} / {s['held_failed']} "
-              f"| {s['mean_displacement_m']:.3f} |")
+              f"| {s['mean_displacement_m']:.3f} | {s['refusals_per_run']:.1f} |")
 
 
 if __name__ == "__main__":

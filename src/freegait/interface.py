@@ -131,6 +131,10 @@ class Simulator(Protocol):
     def truth(self) -> GroundTruth:
         """The ground truth after the last step."""
 
+    def body_to_world(self) -> Array:
+        """The body's true 4x4 pose in the world now (for measuring instruments, such as
+        :class:`~freegait.sim.seen_footholds.GroundTruthFootholds`)."""
+
 
 class Terrain(Protocol):
     """The ground, as simulators, metrics and plots query it (never the controller).

@@ -97,6 +97,7 @@ def run_episode(
     video: bool = False,
     on_tick: Callable[[int, Any], None] | None = None,
     interruptible: bool = False,
+    setup: Callable[[EpisodeStepper], None] | None = None,
 ) -> EpisodeResult:
     """Simulate one episode of ``scenario``.
 
@@ -109,9 +110,13 @@ def run_episode(
         on_tick: optional callback ``(tick, ground_truth)`` after every step.
         interruptible: on Ctrl-C (KeyboardInterrupt) after at least one tick, stop and
             return what was simulated, with ``metrics["interrupted"] = True``.
+        setup: optional callback given the episode once, before its first tick (for
+            example to lend the controller a foothold classifier).
     """
     _check_video(scenario, out_dir, video)
     episode = EpisodeStepper(scenario)
+    if setup is not None:
+        setup(episode)
     camera = _open_camera(episode, out_dir, progress) if video else None
     recorder = LogRecorder()
     loop = _simulate(episode, recorder, camera, progress, on_tick, interruptible)

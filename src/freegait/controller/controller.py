@@ -28,6 +28,7 @@ from freegait.controller.deadlock import DeadlockMonitor, Recovery
 from freegait.controller.footholds import FootholdSearch
 from freegait.controller.legs import Legs
 from freegait.controller.odometry import Odometry
+from freegait.controller.perception import FootholdClassifier
 from freegait.controller.periodic import PeriodicGait
 from freegait.controller.periodic_rule import PeriodicStepRule
 from freegait.controller.plan import CommandPlan, stroke_for
@@ -220,6 +221,11 @@ class FreeGaitController:
     @property
     def references_in_body(self) -> Array:
         return self._refs
+
+    def use_foothold_classifier(self, classifier: FootholdClassifier | None) -> None:
+        """Lend the controller perception: ``classifier`` judges body-frame candidate
+        footholds (controller/perception.py); ``None`` makes it blind again (the default)."""
+        self._footholds.classifier = classifier
 
     def stroke_for(self, command: DrivingCommand) -> float:
         """Stroke [m] of progress for a command: the workspace-fitted gamma, scaled."""
@@ -480,6 +486,8 @@ class FreeGaitController:
         legs = self._legs
         for leg, swing in list(legs.swings.items()):
             swing.move_with_body(transform)
+            if swing.phase is not SwingPhase.LOWER and not swing.aborting:
+                self._footholds.look_again(swing)
             if advance(swing, leg, dt, self._limits):
                 self._footholds.refuse(leg, swing, sensed_feet[leg], self._clear_z(leg, swing))
                 self._event(leg, "refusal")

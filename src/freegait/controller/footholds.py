@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 
 from freegait.controller.config import ControllerConfig
 from freegait.controller.odometry import Odometry
+from freegait.controller.perception import FootholdClassifier, accepted_first
 from freegait.controller.plan import INSIDE_WALL_M
 from freegait.controller.swing import Swing, SwingPhase, search_pattern
 from freegait.robot.workspace import CylinderWorkspaces
@@ -81,6 +82,8 @@ class FootholdSearch:
         self.felt_footholds: deque[tuple[float, float]] = deque(
             maxlen=max(config.hole_memory, 1)
         )
+        #: Footholds seen (controller/perception.py): accepted candidates are tried first.
+        self.classifier: FootholdClassifier | None = None
         # The felt holes in the body frame, kept while neither they nor the pose change:
         # every supporting leg asks for them each tick (best_foothold).
         self._holes_in_body: tuple[tuple[tuple[float, float], ...], bytes, Array] | None = None
@@ -189,8 +192,12 @@ class FootholdSearch:
         return near
 
     def best_foothold(self, leg: int, intended: Array) -> Array | None:
-        """The first foothold a swing toward ``intended`` would try, or None when the
-        felt holes do not move it off the intended point (no memory, or none near)."""
+        """The first foothold a swing toward ``intended`` would try, or None when neither
+        the felt holes nor a classifier move it off the intended point (no memory, or none
+        near, and nothing seen)."""
+        if self.classifier is not None:
+            seen = self.candidates(leg, intended, [])
+            return seen[0] if len(seen) else None
         if not (self._config.hole_memory and self.felt_holes):
             return None
         holes = self._felt_holes_body()
@@ -223,15 +230,14 @@ class FootholdSearch:
         pts[:, 2] = intended[2]
         ok = self._inside(leg, pts)
         if not refused_xy:
-            chosen: Array = pts[ok]
-            return chosen
+            return accepted_first(pts[ok], self.classifier)
         near = self._nearest_refused(pts, refused_xy)
         # A refused spot says the ground is likely missing around it too: candidates farther
         # than twice the clearance come first, then those merely clear of it.
         clearance = self._config.hole_clearance
         ok &= near > clearance
         far = near > PREFERRED_CLEARANCE_SHARE * clearance
-        return np.concatenate([pts[ok & far], pts[ok & ~far]])
+        return accepted_first(np.concatenate([pts[ok & far], pts[ok & ~far]]), self.classifier)
 
     def over_budget(self, swing: Swing) -> bool:
         """The swing has used up its time or its refusals."""
@@ -324,6 +330,14 @@ class FootholdSearch:
             del swing.refused_xy[kept : kept + excess]
         if self._config.hole_memory:
             self.felt_holes.append(swing.refused_xy[-1])
+
+    def look_again(self, swing: Swing) -> None:
+        """A carried foot's target, judged again by the classifier: once rejected, the
+        accepted candidates go first (the body moved the target over the ground)."""
+        if self.classifier is None or len(swing.candidates) < 2:
+            return
+        if not bool(self.classifier(swing.candidates[:1])[0]):
+            swing.candidates = accepted_first(swing.candidates, self.classifier)
 
     def catch_target(self, leg: int, swing: Swing) -> None:
         """The catch reflex lowers the foot at once onto the candidate nearest to it that was

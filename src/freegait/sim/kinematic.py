@@ -123,6 +123,11 @@ class KinematicSimulator:
             (~action.reachable).any() or (outside & self._contact & action.stance).any()
         )
 
+    def body_to_world(self) -> Array:
+        """4x4 pose of the body frame in the world."""
+        self._check()
+        return self._body.copy()
+
     def truth(self) -> GroundTruth:
         self._check()
         q, _ = self.robot.ik(self._feet_in_body)
