@@ -10,7 +10,9 @@ every ratio at least ``--ratio``::
     MUJOCO_GL=egl .venv/bin/python benchmarks/demo_seeds.py [--seeds 1-20] [--workers 2]
 
 The seed replaces the scenario's top-level seed: the forbidden cells' layout and the random
-initial stance (the rough base keeps its own seed).
+initial stance (the rough base keeps its own seed). ``--seen-footholds MARGIN`` lends the
+MuJoCo runs perfect perception of the terrain, ``MARGIN`` [m] clear of holes' edges
+(docs/mujoco.md, "Footholds seen"); the kinematic reference stays blind.
 """
 
 from __future__ import annotations
@@ -19,15 +21,19 @@ import argparse
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
+from cli_args import non_negative
+
 from freegait.run import run_episode
 from freegait.scenario import demo_scenario_text, load_scenario
+from freegait.sim.seen_footholds import seeing
 
 
-def _episode(job: tuple[str, int]) -> dict[str, Any]:
-    sim, seed = job
+def _episode(job: tuple[str, int, float | None]) -> dict[str, Any]:
+    sim, seed, margin = job
     text = demo_scenario_text().replace('sim = "kinematic"', f'sim = "{sim}"')
     text = text.replace("seed = 7", f"seed = {seed}", 1)
-    return run_episode(load_scenario(text), progress=False).metrics
+    setup = seeing(margin) if sim == "mujoco" else None
+    return run_episode(load_scenario(text), progress=False, setup=setup).metrics
 
 
 def _seeds(text: str) -> list[int]:
@@ -52,11 +58,14 @@ def main() -> None:
     parser.add_argument("--seeds", default="1-20", help="a seed or a range, e.g. 1-20")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--ratio", type=float, default=0.6)
+    parser.add_argument("--seen-footholds", type=non_negative, default=None, metavar="MARGIN",
+                        help="MuJoCo sees the footholds, MARGIN [m] from holes")
     args = parser.parse_args()
     seeds = _seeds(args.seeds)
-    jobs = [(sim, seed) for seed in seeds for sim in ("kinematic", "mujoco")]
+    jobs = [(sim, seed, args.seen_footholds) for seed in seeds for sim in ("kinematic", "mujoco")]
     with ProcessPoolExecutor(args.workers) as pool:
-        metrics = dict(zip(jobs, pool.map(_episode, jobs), strict=True))
+        results = dict(zip(jobs, pool.map(_episode, jobs), strict=True))
+    metrics = {(sim, seed): m for (sim, seed, _), m in results.items()}
     print("| seed | passes | falls | longest stall [s] |"
           " progress MuJoCo / kinematic per moving segment |")
     print("|---|---|---|---|---|")

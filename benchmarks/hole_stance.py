@@ -25,11 +25,10 @@ from typing import Any
 
 from cli_args import at_least, controller_setting, density, non_negative, positive
 
-from freegait.episode import EpisodeStepper
 from freegait.errors import FreegaitError
 from freegait.run import run_episode
 from freegait.scenario import scenario_from_dict
-from freegait.sim.seen_footholds import GroundTruthFootholds
+from freegait.sim.seen_footholds import seeing
 
 #: Command lists by name: straight, and a turn to the left at 5 s.
 COMMANDS: dict[str, list[dict[str, float]]] = {
@@ -71,15 +70,8 @@ def _episode(
     job: tuple[str, float, int, str, float, dict[str, Any], float | None],
 ) -> dict[str, Any]:
     *scenario, margin = job
-
-    def see(episode: EpisodeStepper) -> None:
-        if margin is not None:
-            episode.controller.use_foothold_classifier(
-                GroundTruthFootholds(episode.sim, episode.terrain, margin)
-            )
-
     m = run_episode(scenario_from_dict(scenario_dict(*scenario)), progress=False,
-                    setup=see).metrics
+                    setup=seeing(margin)).metrics
     return {k: m[k] for k in ("falls", "stalled", "displacement_m", "hole_stance_s",
                               "longest_hole_stance_s", "foothold_retries")}
 

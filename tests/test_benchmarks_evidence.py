@@ -52,6 +52,8 @@ holes = _load("hole_stance")
     ("hole_stance", ["--set", "speed"], "--set"),
     ("hole_stance", ["--set", "speed=[1,"], "--set"),
     ("hole_stance", ["--commands", "zigzag"], "--commands"),
+    ("hole_stance", ["--seen-footholds", "-0.01"], "--seen-footholds"),
+    ("hole_stance", ["--seen-footholds", "nan"], "--seen-footholds"),
 ])
 def test_bad_arguments_exit_2_naming_the_option(
     script: str, args: list[str], field: str, capsys: pytest.CaptureFixture[str]
@@ -178,13 +180,16 @@ def test_hole_stance_bad_setting_is_one_line_exit_2_before_any_run(
 
 
 def test_hole_stance_summary_counts_and_means() -> None:
-    def run(falls: int, stalled: bool, stance: float, longest: float) -> dict[str, object]:
+    def run(falls: int, stalled: bool, stance: float, longest: float,
+            refusals: int = 3) -> dict[str, object]:
         return {"falls": falls, "stalled": stalled, "displacement_m": 1.0,
-                "hole_stance_s": stance, "longest_hole_stance_s": longest}
+                "hole_stance_s": stance, "longest_hole_stance_s": longest,
+                "foothold_retries": refusals}
 
-    got = holes.summary([run(0, False, 0.5, 0.3), run(1, True, 8.0, 5.0),
-                         run(0, True, 4.0, 1.0), run(0, False, 2.5, 2.5)])
+    got = holes.summary([run(0, False, 0.5, 0.3), run(1, True, 8.0, 5.0, 9),
+                         run(0, True, 4.0, 1.0), run(0, False, 2.5, 2.5, 0)])
     assert (got["runs"], got["succeed"], got["fell"], got["stalled"]) == (4, 2, 1, 2)
+    assert got["refusals_per_run"] == pytest.approx((3 + 9 + 3 + 0) / 4)
     assert got["hole_stance_s"] == pytest.approx(15.0)
     assert got["hole_stance_ok_s"] == pytest.approx(1.5)
     assert got["hole_stance_failed_s"] == pytest.approx(6.0)

@@ -140,3 +140,20 @@ radius = inf
     assert blind["foothold_retries"] > 0
     assert seen["foothold_retries"] < blind["foothold_retries"]
     assert seen["displacement_m"] > 0.3
+
+
+def test_seeing_lends_the_ground_truth_or_nothing() -> None:
+    from freegait.episode import EpisodeStepper
+    from freegait.sim.seen_footholds import seeing
+
+    assert seeing(None) is None
+    episode = EpisodeStepper(load_scenario(
+        'duration = 1.0\nsim = "kinematic"\n[[commands]]\nt = 0.0\nradius = inf\n'
+    ))
+    setup = seeing(0.01)
+    assert setup is not None
+    setup(episode)
+    classifier = episode.controller._footholds.classifier
+    assert isinstance(classifier, GroundTruthFootholds)
+    # Flat ground bears everywhere: every point is accepted.
+    assert classifier(np.zeros((3, 3))).all()

@@ -10,12 +10,17 @@ touches the rim and can slide in.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from freegait.errors import ConfigError
 from freegait.interface import Simulator, Terrain
+
+if TYPE_CHECKING:
+    from freegait.episode import EpisodeStepper
 
 Array = NDArray[np.float64]
 
@@ -52,3 +57,18 @@ class GroundTruthFootholds:
         solid = np.asarray(self._terrain.solid(x, y), dtype=bool)
         accepted: NDArray[np.bool_] = solid.all(axis=1)
         return accepted
+
+
+def seeing(edge_margin: float | None) -> Callable[[EpisodeStepper], None] | None:
+    """A ``setup`` for :func:`freegait.run.run_episode` that lends the episode's controller
+    :class:`GroundTruthFootholds` with ``edge_margin`` [m]; ``None``: stay blind."""
+    if edge_margin is None:
+        return None
+    margin = float(edge_margin)
+
+    def setup(episode: EpisodeStepper) -> None:
+        episode.controller.use_foothold_classifier(
+            GroundTruthFootholds(episode.sim, episode.terrain, margin)
+        )
+
+    return setup
