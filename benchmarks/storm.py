@@ -8,7 +8,9 @@ seeded :class:`numpy.random.Generator`). The same scenario runs on MuJoCo and on
 kinematic simulator; printed: falls, stall, longest swing, catches and aborts, each moving
 segment's progress in MuJoCo over that on the kinematic simulator
 (:func:`freegait.metrics.progress_ratios`), the wall time and the peak memory of the
-process that ran the episode::
+process that ran the episode. ``--seen-footholds MARGIN`` lends the MuJoCo run perfect
+perception of the terrain, ``MARGIN`` [m] clear of holes' edges (docs/mujoco.md, "Footholds
+seen")::
 
     MUJOCO_GL=egl .venv/bin/python benchmarks/storm.py [--minutes 10] [--seed 0] [--workers 2]
 
@@ -26,12 +28,13 @@ from typing import Any
 
 import numpy as np
 import tomlkit
-from cli_args import at_least, positive
+from cli_args import at_least, non_negative, positive
 
 from freegait.bench_episode import random_commands
 from freegait.metrics import progress_ratios
 from freegait.run import run_episode
 from freegait.scenario import scenario_from_dict
+from freegait.sim.seen_footholds import seeing
 
 #: Seconds between command changes.
 INTERVAL_S = (2.0, 4.0)
@@ -64,13 +67,14 @@ def scenario_dict(sim: str, minutes: float, seed: int) -> dict[str, Any]:
     }
 
 
-def _episode(job: tuple[str, float, int, str | None]) -> dict[str, Any]:
-    sim, minutes, seed, out = job
+def _episode(job: tuple[str, float, int, str | None, float | None]) -> dict[str, Any]:
+    sim, minutes, seed, out, margin = job
     data = scenario_dict(sim, minutes, seed)
     # With its text, the run's scenario.toml (--out) runs the same episode again.
     scenario = scenario_from_dict(data, source=tomlkit.dumps(data))
     out_dir = None if out is None else Path(out) / sim
-    metrics = run_episode(scenario, progress=False, out_dir=out_dir).metrics
+    setup = seeing(margin) if sim == "mujoco" else None
+    metrics = run_episode(scenario, progress=False, out_dir=out_dir, setup=setup).metrics
     peak_mib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     return {**metrics, "peak_mib": peak_mib}
 
@@ -98,6 +102,8 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=at_least(0), default=0)
     p.add_argument("--workers", type=at_least(1), default=2)
     p.add_argument("--out", help="write each run's outputs (log, plots) to OUT/<sim>")
+    p.add_argument("--seen-footholds", type=non_negative, default=None, metavar="MARGIN",
+                   help="MuJoCo sees the footholds, MARGIN [m] from holes")
     return p
 
 
@@ -105,7 +111,7 @@ def main() -> None:
     args = parser().parse_args()
     sims = ("mujoco", "kinematic")
     with ProcessPoolExecutor(args.workers) as pool:
-        jobs = [(s, args.minutes, args.seed, args.out) for s in sims]
+        jobs = [(s, args.minutes, args.seed, args.out, args.seen_footholds) for s in sims]
         got = dict(zip(sims, pool.map(_episode, jobs), strict=True))
     print("| sim | sim time [s] | falls | stalled | longest stall [s] | stall time [s] |"
           " longest swing [s] | catches | aborts | escapes | distance [m] | wall [s] |"

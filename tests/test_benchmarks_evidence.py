@@ -43,6 +43,7 @@ holes = _load("hole_stance")
     ("storm", ["--minutes", "-1"], "--minutes"),
     ("storm", ["--minutes", "nan"], "--minutes"),
     ("storm", ["--seed", "-3"], "--seed"),
+    ("storm", ["--seen-footholds", "-1"], "--seen-footholds"),
     ("random_stances", ["--n", "0"], "--n"),
     ("random_stances", ["--least", "0"], "--least"),
     ("random_stances", ["--workers", "two"], "--workers"),
