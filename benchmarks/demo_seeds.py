@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from typing import Any
 
 from cli_args import non_negative
@@ -28,8 +29,8 @@ from freegait.scenario import demo_scenario_text, load_scenario
 from freegait.sim.seen_footholds import seeing
 
 
-def _episode(job: tuple[str, int, float | None]) -> dict[str, Any]:
-    sim, seed, margin = job
+def _episode(job: tuple[str, int], margin: float | None = None) -> dict[str, Any]:
+    sim, seed = job
     text = demo_scenario_text().replace('sim = "kinematic"', f'sim = "{sim}"')
     text = text.replace("seed = 7", f"seed = {seed}", 1)
     setup = seeing(margin) if sim == "mujoco" else None
@@ -62,10 +63,10 @@ def main() -> None:
                         help="MuJoCo sees the footholds, MARGIN [m] from holes")
     args = parser.parse_args()
     seeds = _seeds(args.seeds)
-    jobs = [(sim, seed, args.seen_footholds) for seed in seeds for sim in ("kinematic", "mujoco")]
+    jobs = [(sim, seed) for seed in seeds for sim in ("kinematic", "mujoco")]
+    run = partial(_episode, margin=args.seen_footholds)
     with ProcessPoolExecutor(args.workers) as pool:
-        results = dict(zip(jobs, pool.map(_episode, jobs), strict=True))
-    metrics = {(sim, seed): m for (sim, seed, _), m in results.items()}
+        metrics = dict(zip(jobs, pool.map(run, jobs), strict=True))
     print("| seed | passes | falls | longest stall [s] |"
           " progress MuJoCo / kinematic per moving segment |")
     print("|---|---|---|---|---|")

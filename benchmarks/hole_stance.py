@@ -21,6 +21,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from typing import Any
 
 from cli_args import at_least, controller_setting, density, non_negative, positive
@@ -66,11 +67,9 @@ def scenario_dict(sim: str, cells_density: float, seed: int, commands: str, dura
     }
 
 
-def _episode(
-    job: tuple[str, float, int, str, float, dict[str, Any], float | None],
-) -> dict[str, Any]:
-    *scenario, margin = job
-    m = run_episode(scenario_from_dict(scenario_dict(*scenario)), progress=False,
+def _episode(job: tuple[str, float, int, str, float, dict[str, Any]],
+             margin: float | None = None) -> dict[str, Any]:
+    m = run_episode(scenario_from_dict(scenario_dict(*job)), progress=False,
                     setup=seeing(margin)).metrics
     return {k: m[k] for k in ("falls", "stalled", "displacement_m", "hole_stance_s",
                               "longest_hole_stance_s", "foothold_retries")}
@@ -109,14 +108,14 @@ def main() -> None:
     settings = dict(args.set)
     names = list(COMMANDS) if args.commands == "both" else [args.commands]
     cells = [(d, c) for d in args.densities for c in names]
-    jobs = [(args.sim, d, s, c, args.duration, settings, args.seen_footholds)
+    jobs = [(args.sim, d, s, c, args.duration, settings)
             for d, c in cells for s in range(args.seeds)]
     try:  # a bad --set is one line and exit 2, before any run
-        scenario_from_dict(scenario_dict(*jobs[0][:-1]))
+        scenario_from_dict(scenario_dict(*jobs[0]))
     except FreegaitError as exc:
         parser().exit(2, f"hole_stance.py: error: argument --set: {exc}\n")
     with ProcessPoolExecutor(args.workers) as pool:
-        results = list(pool.map(_episode, jobs))
+        results = list(pool.map(partial(_episode, margin=args.seen_footholds), jobs))
     seen = ("blind" if args.seen_footholds is None
             else f"footholds seen {args.seen_footholds:g} m clear of holes")
     print(f"{args.sim}, {args.duration:g} s, terrain seeds 0-{args.seeds - 1}, "

@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import resource
 from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -67,8 +68,9 @@ def scenario_dict(sim: str, minutes: float, seed: int) -> dict[str, Any]:
     }
 
 
-def _episode(job: tuple[str, float, int, str | None, float | None]) -> dict[str, Any]:
-    sim, minutes, seed, out, margin = job
+def _episode(job: tuple[str, float, int, str | None],
+             margin: float | None = None) -> dict[str, Any]:
+    sim, minutes, seed, out = job
     data = scenario_dict(sim, minutes, seed)
     # With its text, the run's scenario.toml (--out) runs the same episode again.
     scenario = scenario_from_dict(data, source=tomlkit.dumps(data))
@@ -111,8 +113,9 @@ def main() -> None:
     args = parser().parse_args()
     sims = ("mujoco", "kinematic")
     with ProcessPoolExecutor(args.workers) as pool:
-        jobs = [(s, args.minutes, args.seed, args.out, args.seen_footholds) for s in sims]
-        got = dict(zip(sims, pool.map(_episode, jobs), strict=True))
+        jobs = [(s, args.minutes, args.seed, args.out) for s in sims]
+        run = partial(_episode, margin=args.seen_footholds)
+        got = dict(zip(sims, pool.map(run, jobs), strict=True))
     print("| sim | sim time [s] | falls | stalled | longest stall [s] | stall time [s] |"
           " longest swing [s] | catches | aborts | escapes | distance [m] | wall [s] |"
           " peak memory [MiB] |")

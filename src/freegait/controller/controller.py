@@ -486,8 +486,7 @@ class FreeGaitController:
         legs = self._legs
         for leg, swing in list(legs.swings.items()):
             swing.move_with_body(transform)
-            if swing.phase is not SwingPhase.LOWER and not swing.aborting:
-                self._footholds.look_again(swing)
+            self._footholds.look_again(swing)
             if advance(swing, leg, dt, self._limits):
                 self._footholds.refuse(leg, swing, sensed_feet[leg], self._clear_z(leg, swing))
                 self._event(leg, "refusal")

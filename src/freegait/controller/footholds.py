@@ -333,8 +333,11 @@ class FootholdSearch:
 
     def look_again(self, swing: Swing) -> None:
         """A carried foot's target, judged again by the classifier: once rejected, the
-        accepted candidates go first (the body moved the target over the ground)."""
+        accepted candidates go first (the body moved the target over the ground). Neither
+        a lowering foot nor a return to the lift-off point is redirected."""
         if self.classifier is None or len(swing.candidates) < 2:
+            return
+        if swing.phase is SwingPhase.LOWER or swing.aborting:
             return
         if not bool(self.classifier(swing.candidates[:1])[0]):
             swing.candidates = accepted_first(swing.candidates, self.classifier)
