@@ -243,11 +243,12 @@ def test_the_quadruped_crawls_away_from_a_stance_that_held_it() -> None:
 
 
 def test_the_quadruped_lifts_at_its_own_margin_where_two_centimetres_hold_it() -> None:
-    # Random stance 2: every lift the crawl could make room for needed less than the 2 cm
-    # (plus the turn's extra) the other robots lift at; at the quadruped's 1.5 cm it walks.
-    held = _walk(2, stability_margin=0.02)
+    # Random stance 2: every lift the greedy crawl could make room for needed less than the
+    # 2 cm (plus the turn's extra) the other robots lift at; at the quadruped's 1.5 cm it
+    # walks. (The planned crawl walks from it at 2 cm too.)
+    held = _walk(2, stability_margin=0.02, crawl_plan_steps=0)
     assert held["displacement_m"] < 0.1
-    m = _walk(2)
+    m = _walk(2, crawl_plan_steps=0)
     assert m["falls"] == 0
     assert m["displacement_m"] >= 0.3
 

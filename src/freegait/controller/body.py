@@ -79,6 +79,9 @@ class _Tick:
     stance: NDArray[np.bool_]
     loose: list[bool]
     margin_floor: float
+    #: Landing targets held on the ground (a crawl's), with their workspaces' axes and
+    #: radii and how far [m] outside their walls they are before the move.
+    landings: list[tuple[Array, float, float, float, float]]
 
 
 def _excess(feet: Array, faces: _Faces, loose: list[bool]) -> list[float]:
@@ -295,7 +298,23 @@ class BodyMotion:
             stance=stance,
             loose=loose,
             margin_floor=self._margin_floor(legs),
+            landings=self._landings(legs),
         )
+
+    def _landings(self, legs: Legs) -> list[tuple[Array, float, float, float, float]]:
+        """The landing targets of the swings that hold them on the ground (a crawl's,
+        chosen against where the other feet stand): the body may walk on during the swing
+        only as far as its landing stays inside the workspace's wall."""
+        out = []
+        for leg, swing in legs.swings.items():
+            if not swing.ground_fixed:
+                continue
+            cx, cy = float(self._ws.centre[leg, 0]), float(self._ws.centre[leg, 1])
+            r = float(self._ws.radius[leg])
+            target = swing.target
+            before = abs(complex(float(target[0]) - cx, float(target[1]) - cy)) - r
+            out.append((target, cx, cy, r, before))
+        return out
 
     def _margin_floor(self, legs: Legs) -> float:
         """The least static margin [m] a body step may leave: ``min_margin``, or
@@ -312,7 +331,8 @@ class BodyMotion:
         return cfg.stability_margin if searching else cfg.min_margin
 
     def _feasible(self, transform: Array, tick: _Tick) -> bool:
-        """No supporting foot leaves its workspace and the robot stays statically stable.
+        """No supporting foot leaves its workspace, nor a crawl's landing target its
+        workspace's wall, and the robot stays statically stable.
 
         The centre of mass is taken where it is before the move: one tick shifts it by well
         under a millimetre in the body frame, and it is computed afresh every tick.
@@ -320,6 +340,11 @@ class BodyMotion:
         moved = transform_points(transform, tick.feet)
         after_move = _excess(moved, tick.faces, tick.loose)
         for after, before in zip(after_move, tick.excess_before, strict=True):
+            if after > 0.0 and after > before + 1e-12:
+                return False
+        for target, cx, cy, r, before in tick.landings:
+            x, y, _ = transform_points(transform, target[None, :])[0].tolist()
+            after = abs(complex(x - cx, y - cy)) - r
             if after > 0.0 and after > before + 1e-12:
                 return False
         if tick.all_feet is None:

@@ -10,7 +10,8 @@ from freegait.errors import ConfigError
 
 BALANCE_MODES = ("trajectory", "free")
 #: Whole-number fields (counts) and the least value of each.
-_COUNTS = {"search_rings": 1, "swing_budget_refusals": 1, "catch_budget": 1, "hole_memory": 0}
+_COUNTS = {"search_rings": 1, "swing_budget_refusals": 1, "catch_budget": 1, "hole_memory": 0,
+           "crawl_plan_steps": 0}
 #: Number fields that may be 0, with the unit their message names; every other number
 #: field must be > 0.
 _NON_NEGATIVE = {"duty_delay": "", "min_step": "", "lag_tolerance": "", "contact_off_time": "",
@@ -105,6 +106,9 @@ class ControllerConfig:
             exponential decay of this time constant [s] (controller/caution.py; 0, the
             default: never).
         caution_floor: the least share of the progress rate caution leaves, in (0, 1].
+        crawl_plan_steps: on four legs, the crawl plans this many steps ahead (which leg
+            steps, the sway before its lift, where it lands) for the most progress along
+            the command (controller/crawl_plan.py; 0: one lift at a time, the greedy crawl).
     """
 
     speed: float = 0.4
@@ -148,6 +152,7 @@ class ControllerConfig:
     foot_radius: float | None = None
     caution_time: float = 0.0
     caution_floor: float = 0.5
+    crawl_plan_steps: int = 4
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -14,6 +14,7 @@ One tick, top to bottom (docs/controller.md has the map of files and equations):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -23,7 +24,8 @@ from freegait.command import DrivingCommand
 from freegait.controller.body import BodyMotion
 from freegait.controller.caution import Caution
 from freegait.controller.config import ControllerConfig
-from freegait.controller.crawl import Crawl, SwayRoom
+from freegait.controller.crawl import KEEP_EXTRA_M, TAKE_EXTRA_M, Crawl, SwayRoom
+from freegait.controller.crawl_plan import CrawlPlanner
 from freegait.controller.deadlock import DeadlockMonitor, Recovery
 from freegait.controller.footholds import FootholdSearch
 from freegait.controller.legs import Legs
@@ -101,6 +103,13 @@ class ControllerEvent:
     kind: str
 
 
+#: The crawl plans (controller/crawl_plan.py) only for commands whose rotation moves the
+#: feet by at most this share of the translation (straight lines and crab).
+PLAN_TURN_SHARE = 0.05
+#: A crawling leg that holds the turn this long [s] without lifting gives it up until a
+#: foot next moves.
+CRAWL_PATIENCE_S = 1.0
+
 #: Legs of a robot that crawls (controller/crawl.py).
 CRAWL_LEGS = 4
 
@@ -169,6 +178,24 @@ class FreeGaitController:
             if robot.n_legs == CRAWL_LEGS and cfg.gait == "free" else None
         )
         self._rooms: list[SwayRoom] | None = None
+        self._planner = (
+            CrawlPlanner(self._ws.centre[:, :2].tolist(), self._ws.radius.tolist(),
+                         cfg.stability_margin + TAKE_EXTRA_M, depth=cfg.crawl_plan_steps)
+            if self._crawl is not None and cfg.crawl_plan_steps > 0 else None
+        )
+        #: (key, leg) of the crawl's last plan: a plan holds until a foot moves or a leg
+        #: loses its patience (the key: the event count and how many legs have).
+        self._planned: tuple[tuple[int, int], int | None] | None = None
+        #: Legs that lost their patience since event ``_tired_key`` (:meth:`_patience`),
+        #: and since when [s] the crawl has waited for a lift.
+        self._tired: set[int] = set()
+        self._tired_key = -1
+        self._waiting_since = 0.0
+        #: With the planner: the body shift [m] at which each leg may lift (crawl_plan.py).
+        self._lift_shifts: list[tuple[float, float] | None] | None = None
+        self._event_count = 0
+        #: Where each crawling leg stood before its last step [m], odometry frame.
+        self._left_at: dict[int, tuple[float, float]] = {}
         self._body = BodyMotion(
             cfg, refs, self._ws, self._length, crawling=self._crawl is not None
         )
@@ -322,6 +349,7 @@ class FreeGaitController:
 
     def _event(self, leg: int, kind: str) -> None:
         self.events.append(ControllerEvent(self._time or 0.0, leg, kind))
+        self._event_count += 1
 
     def _com(self) -> Array:
         q, _ = self.robot.ik(self._legs.feet)
@@ -342,11 +370,14 @@ class FreeGaitController:
         self._rooms = None
         if self._crawl is not None and legs.stance.all() and not legs.swings:
             assert isinstance(rule, FreeStepRule)
-            self._rooms = self._crawl.rooms(legs.feet[:, :2].tolist(), (com[0], com[1]))
+            liftable = self._crawl_liftable(plan, com, rule.unloading)
+            if self._planner is not None:
+                liftable = self._patience(t, rule.unloading, liftable)
             lifted = rule.decide_crawl(
                 t, legs, lags, worth,
                 lambda support: self._sensed_margin(support, com, gravity),
-                self._crawl.liftable(self._rooms, rule.unloading),
+                liftable,
+                preferred=self._planned_leg(plan, com, liftable) if worth.any() else None,
             )
         elif isinstance(rule, PeriodicStepRule):
             lifted = rule.decide(
@@ -376,11 +407,83 @@ class FreeGaitController:
         legs = self._legs
         assert self._plan is not None
         legs.swings[leg] = self._footholds.start_swing(leg, legs.feet[leg], self._plan.aep[leg])
+        if self._planner is not None:
+            x, y = self._odometry.body_to_odometry_xy(legs.feet[leg : leg + 1, :2])[0]
+            self._left_at[leg] = (float(x), float(y))
         if self._crawl is not None:
             self._crawl_footholds(leg, legs.swings[leg])
         legs.stance[leg] = False
         self._step_rule.forget(leg)
         self._event(leg, "lift")
+
+    def _crawl_liftable(self, plan: CommandPlan, com: Array, holder: int | None) -> list[bool]:
+        """The legs a sway can give their lift's margin (the turn's holder needs less), and
+        this tick's rooms or, with the planner, lift shifts, which the sway aims at."""
+        assert self._crawl is not None
+        feet_xy = self._legs.feet[:, :2].tolist()
+        com_xy = (float(com[0]), float(com[1]))
+        self._rooms = self._crawl.rooms(feet_xy, com_xy)
+        self._lift_shifts = None
+        u = self._crawl_direction(plan)
+        if u is None:
+            return self._crawl.liftable(self._rooms, holder)
+        assert self._planner is not None
+        margin = self.config.stability_margin
+        self._lift_shifts = [
+            self._planner.lift_target(
+                feet_xy, com_xy, k, u, margin + (KEEP_EXTRA_M if k == holder else TAKE_EXTRA_M)
+            )
+            for k in range(len(feet_xy))
+        ]
+        return [s is not None for s in self._lift_shifts]
+
+    def _crawl_direction(self, plan: CommandPlan) -> tuple[float, float] | None:
+        """The unit direction the command moves the body in (body frame), or ``None`` (a
+        turning command, or no planner: the plan is planar and translates the body)."""
+        if self._planner is None:
+            return None
+        vx, vy, omega = plan.twist_floats
+        size = math.hypot(vx, vy)
+        if size < 1e-6 or abs(omega) * self._length > PLAN_TURN_SHARE * size:
+            return None
+        return (vx / size, vy / size)
+
+    def _patience(self, t: float, holder: int | None, liftable: list[bool]) -> list[bool]:
+        """When the crawl has not lifted a leg for :data:`CRAWL_PATIENCE_S` while one held
+        the turn (the planar plan promised a margin the sensed one does not give, or two
+        legs pass the turn back and forth), the holder has no room until a foot next moves,
+        and the turn and the plan go to another leg."""
+        if self._tired_key != self._event_count:
+            self._tired_key, self._tired, self._waiting_since = self._event_count, set(), t
+        if holder is not None and t - self._waiting_since >= CRAWL_PATIENCE_S:
+            self._tired.add(holder)
+            self._waiting_since = t
+        return [ok and k not in self._tired for k, ok in enumerate(liftable)]
+
+    def _planned_leg(self, plan: CommandPlan, com: Array, liftable: list[bool]) -> int | None:
+        """The leg the crawl's plan steps next (planned again once a foot has moved, or
+        once a leg has lost its patience)."""
+        u = self._crawl_direction(plan)
+        if u is None:
+            return None
+        key = (self._event_count, len(self._tired))
+        if self._planned is None or self._planned[0] != key:
+            assert self._planner is not None
+            fresh = [k for k in range(len(liftable)) if k not in self._tired]
+            step = self._planner.plan(self._legs.feet[:, :2].tolist(),
+                                      (float(com[0]), float(com[1])), u, legs=fresh,
+                                      least_move=step_threshold(self.config, plan, self._ws),
+                                      left=self._left_in_body())
+            self._planned = (key, None if step is None else step.first.leg)
+        return self._planned[1]
+
+    def _left_in_body(self) -> dict[int, tuple[float, float]]:
+        """Where each leg stood before its last step [m], body frame."""
+        if not self._left_at:
+            return {}
+        legs = list(self._left_at)
+        xy = self._odometry.odometry_to_body_xy(np.array([self._left_at[k] for k in legs]))
+        return {k: (float(x), float(y)) for k, (x, y) in zip(legs, xy, strict=True)}
 
     def _crawl_sway(self, dt: float) -> Array | None:
         """The feet shift [m] of this tick's crawl sway, or ``None`` when not crawling over
@@ -388,6 +491,15 @@ class FreeGaitController:
         leg = self._step_rule.unloading
         if self._crawl is None or self._rooms is None or leg is None or self._legs.swings:
             return None
+        if self._lift_shifts is not None:
+            target = self._lift_shifts[leg]
+            if target is None:
+                return np.zeros(3)
+            dist = math.hypot(*target)
+            if dist < 1e-9:
+                return np.zeros(3)
+            scale = min(dist, self.config.speed * dt) / dist
+            return np.array([-target[0] * scale, -target[1] * scale, 0.0])
         dx, dy = self._crawl.sway(self._rooms[leg], self.config.speed * dt)
         return np.array([dx, dy, 0.0])
 
@@ -410,6 +522,18 @@ class FreeGaitController:
         else:
             next_leg = max((k for k in range(len(lags)) if k != leg), key=lambda k: lags[k])
         com = self._com()
+        u = self._crawl_direction(plan)
+        if u is not None:
+            assert self._planner is not None
+            step = self._planner.plan(legs.feet[:, :2].tolist(), (float(com[0]), float(com[1])),
+                                      u, legs=[leg], body_now=True,
+                                      least_move=step_threshold(self.config, plan, self._ws),
+                                      left=self._left_in_body())
+            if step is not None:
+                x, y = step.first.landing
+                gap = np.hypot(swing.candidates[:, 0] - x, swing.candidates[:, 1] - y)
+                swing.candidates = swing.candidates[np.argsort(gap, kind="stable")]
+                return
         order = self._crawl.foothold_order(
             leg, swing.candidates[:, :2].tolist(), legs.feet[:, :2].tolist(),
             (float(com[0]), float(com[1])), next_leg, helping,

@@ -56,7 +56,7 @@ class SwayRoom:
         return (share * self.shift_best[0], share * self.shift_best[1])
 
 
-def _edges(tri: Sequence[Point]) -> list[tuple[float, float, float]]:
+def triangle_edges(tri: Sequence[Point]) -> list[tuple[float, float, float]]:
     """Inward unit normals and offsets ``(nx, ny, c)`` of a triangle's edges: the margin of a
     point ``p`` over an edge is ``n . p - c``."""
     (ax, ay), (bx, by), (cx, cy) = tri
@@ -81,12 +81,9 @@ def _inside(disks: Sequence[Disk], x: float, y: float) -> bool:
     return all(math.hypot(x - qx, y - qy) <= r + INSIDE_TOL_M for qx, qy, r in disks)
 
 
-def farthest_point(disks: Sequence[Disk], nx: float, ny: float) -> Point | None:
-    """The point of the disks' intersection farthest along the unit ``(nx, ny)``, or ``None``
-    if they do not intersect: a disk's own extreme point, or a crossing of two circles."""
-    best: Point | None = None
-    best_value = -math.inf
-    candidates = [(qx + r * nx, qy + r * ny) for qx, qy, r in disks]
+def circle_crossings(disks: Sequence[Disk]) -> list[Point]:
+    """Every point where two of the disks' circles cross."""
+    out: list[Point] = []
     for i, (ax, ay, ra) in enumerate(disks):
         for bx, by, rb in disks[i + 1:]:
             dx, dy = bx - ax, by - ay
@@ -97,7 +94,16 @@ def farthest_point(disks: Sequence[Disk], nx: float, ny: float) -> Point | None:
             half = math.sqrt(max(ra * ra - along * along, 0.0))
             mx, my = ax + along * dx / dist, ay + along * dy / dist
             ux, uy = -dy / dist, dx / dist
-            candidates += [(mx + half * ux, my + half * uy), (mx - half * ux, my - half * uy)]
+            out += [(mx + half * ux, my + half * uy), (mx - half * ux, my - half * uy)]
+    return out
+
+
+def farthest_point(disks: Sequence[Disk], nx: float, ny: float) -> Point | None:
+    """The point of the disks' intersection farthest along the unit ``(nx, ny)``, or ``None``
+    if they do not intersect: a disk's own extreme point, or a crossing of two circles."""
+    best: Point | None = None
+    best_value = -math.inf
+    candidates = [(qx + r * nx, qy + r * ny) for qx, qy, r in disks] + circle_crossings(disks)
     for x, y in candidates:
         value = nx * x + ny * y
         if value > best_value and _inside(disks, x, y):
@@ -124,7 +130,7 @@ def sway_room(
             the lift exposes, and the sway moves the centre of mass away from it.
     """
     tri = [feet_xy[i] for i in range(len(feet_xy)) if i != leg]
-    edges = _edges(tri)
+    edges = triangle_edges(tri)
     cx, cy = com_xy
     now = _margin(edges, cx, cy)
     (ax, ay), (bx, by) = feet_xy[diagonal[0]], feet_xy[diagonal[1]]

@@ -150,6 +150,7 @@ class FreeStepRule:
         worth: NDArray[np.bool_],
         margin_of: MarginOf,
         liftable: list[bool],
+        preferred: int | None = None,
     ) -> list[int]:
         """The step rule on four legs, all supporting (docs/controller.md, "Four legs").
 
@@ -166,6 +167,10 @@ class FreeStepRule:
         turn: int | None = None
         if keep is not None and free[keep] and liftable[keep]:
             turn = keep
+        elif preferred is not None and free[preferred] and liftable[preferred]:
+            # The crawl's plan (controller/crawl_plan.py) names the leg.
+            self.stuck = None
+            turn = preferred
         else:
             self.stuck = None
             pool = [int(i) for i in np.flatnonzero(free & worth) if liftable[i]]
