@@ -120,8 +120,9 @@ BUILTIN_ROBOTS: dict[str, Callable[[], RobotModel]] = {
 #: four swings: at the default 0.4 s swing it cannot cover 0.3 m in 6 s (docs/mujoco.md,
 #: "Random initial stances"); its short legs swing in 0.25 s. Each of its lifts leaves a
 #: three-foot support whose margin only footholds can widen (the crawl), so it lifts at
-#: 1.5 cm of margin rather than 2 cm: from random stances 384 of 400 kinematic runs and 92
-#: of 100 MuJoCo runs walk on, against 336 and 75, with no fall either way.
+#: 1.5 cm of margin rather than 2 cm: from random stances, with the greedy crawl, 384 of 400
+#: kinematic runs and 92 of 100 MuJoCo runs walk on, against 336 and 75, with no fall either
+#: way (the crawl's plan, controller/crawl_plan.py, brings them to 398 and 100).
 CONTROLLER_DEFAULTS: dict[str, dict[str, float]] = {
     "quadruped": {"swing_time": 0.25, "stability_margin": 0.015},
 }
