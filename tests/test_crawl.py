@@ -21,8 +21,8 @@ from freegait.controller.crawl import (
 from freegait.controller.legs import Legs
 from freegait.controller.step_rule import FreeStepRule
 from freegait.robot.builtin import builtin_robot
-from freegait.run import run_episode
 from freegait.scenario import scenario_from_dict
+from quadruped_crawl import triangle_margin, walk
 
 QUAD = builtin_robot("quadruped")
 CENTRES = QUAD.workspaces.centre[:, :2].tolist()
@@ -51,19 +51,6 @@ def _edge_margin(a, b, away_from, x: float, y: float) -> float:
     if n[0] * (away_from[0] - a[0]) + n[1] * (away_from[1] - a[1]) > 0:
         n = (-n[0], -n[1])
     return n[0] * (x - a[0]) + n[1] * (y - a[1])
-
-
-def _triangle_margin(tri, x: float, y: float) -> float:
-    """Margin of (x, y) in a triangle: the least distance to its edges, inward positive."""
-    out = []
-    for i in range(3):
-        a, b, c = tri[i], tri[(i + 1) % 3], tri[(i + 2) % 3]
-        ex, ey = b[0] - a[0], b[1] - a[1]
-        n = (-ey / math.hypot(ex, ey), ex / math.hypot(ex, ey))
-        if n[0] * (c[0] - a[0]) + n[1] * (c[1] - a[1]) < 0:
-            n = (-n[0], -n[1])
-        out.append(n[0] * (x - a[0]) + n[1] * (y - a[1]))
-    return min(out)
 
 
 @pytest.mark.parametrize("seed", range(5))
@@ -100,13 +87,13 @@ def test_sway_room_is_the_best_sway_and_keeps_the_feet_in_their_workspaces(seed:
         for leg in range(4):
             room = sway_room(feet, disks, com, leg, NEIGHBOURS[leg])
             tri = [feet[i] for i in range(4) if i != leg]
-            assert room.margin_now == pytest.approx(_triangle_margin(tri, *com), abs=1e-12)
+            assert room.margin_now == pytest.approx(triangle_margin(tri, *com), abs=1e-12)
             sx, sy = room.shift_best
             # The feet moved by the opposite shift stay inside their workspaces...
             for (fx, fy), (cx, cy), r in zip(feet, CENTRES, RADII, strict=True):
                 assert math.hypot(fx - sx - cx, fy - sy - cy) <= r + 1e-9
             assert room.margin_best == pytest.approx(
-                _triangle_margin(tri, com[0] + sx, com[1] + sy), abs=1e-12
+                triangle_margin(tri, com[0] + sx, com[1] + sy), abs=1e-12
             )
             # ...and no sampled shift moves the centre of mass farther across the diagonal.
             a, b = feet[NEIGHBOURS[leg][0]], feet[NEIGHBOURS[leg][1]]
@@ -144,9 +131,9 @@ def test_the_sway_stops_at_the_margin_it_needs() -> None:
                 assert crawl.sway(room, 1.0) == (0.0, 0.0)
                 continue
             tri = [feet[i] for i in range(4) if i != leg]
-            assert _triangle_margin(tri, *target) >= MARGIN + KEEP_EXTRA_M - 1e-12
+            assert triangle_margin(tri, *target) >= MARGIN + KEEP_EXTRA_M - 1e-12
             if room.margin_now < MARGIN + KEEP_EXTRA_M:
-                assert _triangle_margin(tri, *target) == pytest.approx(
+                assert triangle_margin(tri, *target) == pytest.approx(
                     MARGIN + KEEP_EXTRA_M, abs=1e-3)
                 step = crawl.sway(room, 0.004)
                 # The feet move against the body, by the step limit at most.
@@ -226,17 +213,10 @@ def test_a_stuck_leg_hands_its_turn_to_a_neighbour_that_has_room() -> None:
     assert got == [2] and rule.unloading is None
 
 
-def _walk(seed: int, **controller) -> dict:
-    d = {"duration": 6.0, "sim": "kinematic", "seed": seed, "robot": {"model": "quadruped"},
-         "terrain": {"kind": "flat"}, "initial": {"feet": "random"},
-         "controller": controller, "commands": [{"t": 0.0, "radius": float("inf")}]}
-    return run_episode(scenario_from_dict(d), progress=False).metrics
-
-
 def test_the_quadruped_crawls_away_from_a_stance_that_held_it() -> None:
     # Random stance 0 held the quadruped at 1.3 cm for 6 s: its due leg stood at the edge
     # of its workspace with no sway toward the other feet's centroid left.
-    m = _walk(0)
+    m = walk(0)
     assert m["falls"] == 0
     assert m["displacement_m"] >= 0.3
     assert m["steps"] >= 12
@@ -246,9 +226,9 @@ def test_the_quadruped_lifts_at_its_own_margin_where_two_centimetres_hold_it() -
     # Random stance 2: every lift the greedy crawl could make room for needed less than the
     # 2 cm (plus the turn's extra) the other robots lift at; at the quadruped's 1.5 cm it
     # walks. (The planned crawl walks from it at 2 cm too.)
-    held = _walk(2, stability_margin=0.02, crawl_plan_steps=0)
+    held = walk(2, stability_margin=0.02, crawl_plan_steps=0)
     assert held["displacement_m"] < 0.1
-    m = _walk(2, crawl_plan_steps=0)
+    m = walk(2, crawl_plan_steps=0)
     assert m["falls"] == 0
     assert m["displacement_m"] >= 0.3
 

@@ -14,8 +14,7 @@ from freegait.controller.crawl import Crawl
 from freegait.controller.crawl_plan import CrawlPlanner, farthest, lift_planes
 from freegait.errors import ConfigError
 from freegait.robot.builtin import builtin_robot
-from freegait.run import run_episode
-from freegait.scenario import scenario_from_dict
+from quadruped_crawl import triangle_margin, walk
 
 QUAD = builtin_robot("quadruped")
 CENTRES = QUAD.workspaces.centre[:, :2].tolist()
@@ -28,19 +27,6 @@ FORWARD = (1.0, 0.0)
 #: back wall of its workspace, so the body cannot go forward, and neither it nor the right
 #: front foot (leg 3) has room to lift.
 PINNED = [(0.298, 0.227), (-0.196, 0.193), (-0.318, -0.197), (0.31, -0.187)]
-
-
-def _triangle_margin(tri, x: float, y: float) -> float:
-    """Margin of (x, y) in a triangle: the least distance to its edges, inward positive."""
-    out = []
-    for i in range(3):
-        a, b, c = tri[i], tri[(i + 1) % 3], tri[(i + 2) % 3]
-        ex, ey = b[0] - a[0], b[1] - a[1]
-        n = (-ey / math.hypot(ex, ey), ex / math.hypot(ex, ey))
-        if n[0] * (c[0] - a[0]) + n[1] * (c[1] - a[1]) < 0:
-            n = (-n[0], -n[1])
-        out.append(n[0] * (x - a[0]) + n[1] * (y - a[1]))
-    return min(out)
 
 
 def _in_workspaces(feet, shift, tol: float = 1e-9) -> bool:
@@ -99,7 +85,7 @@ def test_lift_planes_hold_exactly_where_the_lift_keeps_its_margin(leg: int) -> N
         tri = [feet[i] for i in range(4) if i != leg]
         for x, y in rng.uniform(-0.08, 0.08, (200, 2)):
             inside = all(nx * x + ny * y >= h for nx, ny, h in planes)
-            margin = _triangle_margin(tri, com[0] + x, com[1] + y)
+            margin = triangle_margin(tri, com[0] + x, com[1] + y)
             assert inside == (margin >= MARGIN) or abs(margin - MARGIN) < 1e-12
 
 
@@ -139,7 +125,7 @@ def test_the_plan_steps_out_of_a_trap_the_greedy_crawl_is_held_in() -> None:
     for s in plan.steps:
         assert _in_workspaces(feet, s.body)
         tri = [feet[i] for i in range(4) if i != s.leg]
-        assert _triangle_margin(tri, com[0] + s.body[0], com[1] + s.body[1]) >= MARGIN - 1e-9
+        assert triangle_margin(tri, com[0] + s.body[0], com[1] + s.body[1]) >= MARGIN - 1e-9
         (cx, cy), r = CENTRES[s.leg], RADII[s.leg]
         assert math.hypot(s.landing[0] - s.body[0] - cx, s.landing[1] - s.body[1] - cy) <= r
         assert math.hypot(s.landing[0] - feet[s.leg][0], s.landing[1] - feet[s.leg][1]) >= 0.01
@@ -162,19 +148,12 @@ def test_no_plan_where_no_leg_can_lift() -> None:
     assert planner.plan(QUAD.references_in_body[:, :2].tolist(), (0.0, 0.0), FORWARD) is None
 
 
-def _walk(seed: int, **controller) -> dict:
-    d = {"duration": 6.0, "sim": "kinematic", "seed": seed, "robot": {"model": "quadruped"},
-         "terrain": {"kind": "flat"}, "initial": {"feet": "random"},
-         "controller": controller, "commands": [{"t": 0.0, "radius": float("inf")}]}
-    return run_episode(scenario_from_dict(d), progress=False).metrics
-
-
 def test_the_planned_crawl_walks_from_a_stance_that_holds_the_greedy_one() -> None:
     # Random stance 14: the greedy crawl's landings pin two feet at their workspaces' walls
     # within a second, and one leg then steps back and forth on its own.
-    held = _walk(14, crawl_plan_steps=0)
+    held = walk(14, crawl_plan_steps=0)
     assert held["displacement_m"] < 0.1
-    m = _walk(14)
+    m = walk(14)
     assert m["falls"] == 0
     assert m["displacement_m"] >= 0.3
 
@@ -205,6 +184,6 @@ def test_the_body_walks_on_during_a_crawl_swing_only_while_the_landing_stays_in_
 ) -> None:
     # Random stances 3 and 4: the body walking on during a swing left its landing outside
     # the workspace's wall, and the foot stood outside its workspace once down.
-    m = _walk(seed)
+    m = walk(seed)
     assert m["workspace_violations"] == 0
     assert m["displacement_m"] >= 0.3
