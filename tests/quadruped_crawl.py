@@ -1,12 +1,29 @@
-"""Helpers shared by the crawl's tests: an independent triangle margin and a short walk."""
+"""Helpers shared by the crawl's tests: random stances, an independent triangle margin and a
+short walk."""
 
 from __future__ import annotations
 
 import math
 from typing import Any
 
+import numpy as np
+
+from freegait.robot.builtin import builtin_robot
 from freegait.run import run_episode
 from freegait.scenario import scenario_from_dict
+
+QUAD = builtin_robot("quadruped")
+CENTRES = QUAD.workspaces.centre[:, :2].tolist()
+RADII = QUAD.workspaces.radius.tolist()
+
+
+def random_feet(rng: np.random.Generator, share: float = 0.95) -> list[tuple[float, float]]:
+    """Four quadruped feet inside their workspaces, anywhere up to ``share`` of the radius."""
+    feet = []
+    for (cx, cy), r in zip(CENTRES, RADII, strict=True):
+        a, d = rng.uniform(0, 2 * math.pi), share * r * math.sqrt(rng.uniform())
+        feet.append((cx + d * math.cos(a), cy + d * math.sin(a)))
+    return feet
 
 
 def triangle_margin(tri, x: float, y: float) -> float:

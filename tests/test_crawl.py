@@ -22,7 +22,7 @@ from freegait.controller.legs import Legs
 from freegait.controller.step_rule import FreeStepRule
 from freegait.robot.builtin import builtin_robot
 from freegait.scenario import scenario_from_dict
-from quadruped_crawl import triangle_margin, walk
+from quadruped_crawl import random_feet, triangle_margin, walk
 
 QUAD = builtin_robot("quadruped")
 CENTRES = QUAD.workspaces.centre[:, :2].tolist()
@@ -33,15 +33,6 @@ MARGIN = 0.02
 
 def _inside(disks, x: float, y: float, tol: float = 1e-9) -> bool:
     return all(math.hypot(x - qx, y - qy) <= r + tol for qx, qy, r in disks)
-
-
-def _random_feet(rng: np.random.Generator, share: float = 0.95) -> list[tuple[float, float]]:
-    """Four feet inside their workspaces, anywhere up to ``share`` of the radius."""
-    feet = []
-    for (cx, cy), r in zip(CENTRES, RADII, strict=True):
-        a, d = rng.uniform(0, 2 * math.pi), share * r * math.sqrt(rng.uniform())
-        feet.append((cx + d * math.cos(a), cy + d * math.sin(a)))
-    return feet
 
 
 def _edge_margin(a, b, away_from, x: float, y: float) -> float:
@@ -82,7 +73,7 @@ def test_sway_room_is_the_best_sway_and_keeps_the_feet_in_their_workspaces(seed:
     rng = np.random.default_rng(seed)
     com = (0.0, 0.0)
     for _ in range(30):
-        feet = _random_feet(rng)
+        feet = random_feet(rng)
         disks = shift_disks(feet, CENTRES, RADII)
         for leg in range(4):
             room = sway_room(feet, disks, com, leg, NEIGHBOURS[leg])
@@ -107,7 +98,7 @@ def test_sway_room_is_the_best_sway_and_keeps_the_feet_in_their_workspaces(seed:
 def test_the_best_sway_does_not_change_when_the_body_moves_inside_its_workspaces() -> None:
     rng = np.random.default_rng(7)
     for _ in range(50):
-        feet = _random_feet(rng, share=0.6)
+        feet = random_feet(rng, share=0.6)
         t = rng.normal(0, 0.01, 2)
         moved = [(x - t[0], y - t[1]) for x, y in feet]
         for leg in range(4):
@@ -123,7 +114,7 @@ def test_the_sway_stops_at_the_margin_it_needs() -> None:
     crawl = Crawl(CENTRES, RADII, NEIGHBOURS, MARGIN)
     checked = 0
     for _ in range(200):
-        feet = _random_feet(rng)
+        feet = random_feet(rng)
         for leg, room in enumerate(crawl.rooms(feet, (0.0, 0.0))):
             target = room.shift_for(MARGIN + KEEP_EXTRA_M)
             if room.margin_best < MARGIN + KEEP_EXTRA_M:
@@ -158,7 +149,7 @@ def test_the_landing_foothold_leaves_the_next_leg_room_when_one_does() -> None:
     need = MARGIN + TAKE_EXTRA_M + FOOTHOLD_EXTRA_M
     tried = 0
     for _ in range(60):
-        feet = _random_feet(rng)
+        feet = random_feet(rng)
         leg, next_leg = 0, 2
         (cx, cy), r = CENTRES[leg], RADII[leg]
         cands = [(cx + d * math.cos(a), cy + d * math.sin(a))

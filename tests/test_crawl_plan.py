@@ -14,7 +14,7 @@ from freegait.controller.crawl import Crawl
 from freegait.controller.crawl_plan import CrawlPlanner, farthest, lift_planes
 from freegait.errors import ConfigError
 from freegait.robot.builtin import builtin_robot
-from quadruped_crawl import triangle_margin, walk
+from quadruped_crawl import random_feet, triangle_margin, walk
 
 QUAD = builtin_robot("quadruped")
 CENTRES = QUAD.workspaces.centre[:, :2].tolist()
@@ -34,14 +34,6 @@ def _in_workspaces(feet, shift, tol: float = 1e-9) -> bool:
         math.hypot(fx - shift[0] - cx, fy - shift[1] - cy) <= r + tol
         for (fx, fy), (cx, cy), r in zip(feet, CENTRES, RADII, strict=True)
     )
-
-
-def _random_feet(rng: np.random.Generator) -> list[tuple[float, float]]:
-    feet = []
-    for (cx, cy), r in zip(CENTRES, RADII, strict=True):
-        a, d = rng.uniform(0, 2 * math.pi), 0.95 * r * math.sqrt(rng.uniform())
-        feet.append((cx + d * math.cos(a), cy + d * math.sin(a)))
-    return feet
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -80,7 +72,7 @@ def test_lift_planes_hold_exactly_where_the_lift_keeps_its_margin(leg: int) -> N
     rng = np.random.default_rng(leg)
     com = (0.004, -0.003)
     for _ in range(20):
-        feet = _random_feet(rng)
+        feet = random_feet(rng)
         planes = lift_planes(feet, com, leg, MARGIN)
         tri = [feet[i] for i in range(4) if i != leg]
         for x, y in rng.uniform(-0.08, 0.08, (200, 2)):
@@ -93,7 +85,7 @@ def test_reach_is_the_farthest_shift_along_the_line_that_keeps_the_feet_in() -> 
     planner = CrawlPlanner(CENTRES, RADII, MARGIN)
     rng = np.random.default_rng(11)
     for _ in range(50):
-        feet = _random_feet(rng)
+        feet = random_feet(rng)
         a = rng.uniform(0, 2 * math.pi)
         u = (math.cos(a), math.sin(a))
         reach = planner.reach(feet, u)

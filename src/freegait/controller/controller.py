@@ -24,7 +24,13 @@ from freegait.command import DrivingCommand
 from freegait.controller.body import BodyMotion
 from freegait.controller.caution import Caution
 from freegait.controller.config import ControllerConfig
-from freegait.controller.crawl import KEEP_EXTRA_M, TAKE_EXTRA_M, Crawl, SwayRoom
+from freegait.controller.crawl import (
+    KEEP_EXTRA_M,
+    TAKE_EXTRA_M,
+    Crawl,
+    SwayRoom,
+    feet_step_toward,
+)
 from freegait.controller.crawl_plan import CrawlPlanner
 from freegait.controller.deadlock import DeadlockMonitor, Recovery
 from freegait.controller.footholds import FootholdSearch
@@ -367,17 +373,18 @@ class FreeGaitController:
             if best is not None and np.hypot(*(best[:2] - legs.feet[i, :2])) < threshold:
                 worth[i] = False
         rule = self._step_rule
-        self._rooms = None
+        self._rooms = self._lift_shifts = None
         if self._crawl is not None and legs.stance.all() and not legs.swings:
             assert isinstance(rule, FreeStepRule)
-            liftable = self._crawl_liftable(plan, com, rule.unloading)
+            u = self._crawl_direction(plan)
+            liftable = self._crawl_liftable(u, com, rule.unloading)
             if self._planner is not None:
                 liftable = self._patience(t, rule.unloading, liftable)
             lifted = rule.decide_crawl(
                 t, legs, lags, worth,
                 lambda support: self._sensed_margin(support, com, gravity),
                 liftable,
-                preferred=self._planned_leg(plan, com, liftable) if worth.any() else None,
+                preferred=self._planned_leg(plan, u, com) if worth.any() else None,
             )
         elif isinstance(rule, PeriodicStepRule):
             lifted = rule.decide(
@@ -416,16 +423,17 @@ class FreeGaitController:
         self._step_rule.forget(leg)
         self._event(leg, "lift")
 
-    def _crawl_liftable(self, plan: CommandPlan, com: Array, holder: int | None) -> list[bool]:
+    def _crawl_liftable(
+        self, u: tuple[float, float] | None, com: Array, holder: int | None
+    ) -> list[bool]:
         """The legs a sway can give their lift's margin (the turn's holder needs less), and
-        this tick's rooms or, with the planner, lift shifts, which the sway aims at."""
+        this tick's rooms or, with the plan's direction ``u``, lift shifts, which the sway
+        aims at."""
         assert self._crawl is not None
         feet_xy = self._legs.feet[:, :2].tolist()
         com_xy = (float(com[0]), float(com[1]))
-        self._rooms = self._crawl.rooms(feet_xy, com_xy)
-        self._lift_shifts = None
-        u = self._crawl_direction(plan)
         if u is None:
+            self._rooms = self._crawl.rooms(feet_xy, com_xy)
             return self._crawl.liftable(self._rooms, holder)
         assert self._planner is not None
         margin = self.config.stability_margin
@@ -460,16 +468,17 @@ class FreeGaitController:
             self._waiting_since = t
         return [ok and k not in self._tired for k, ok in enumerate(liftable)]
 
-    def _planned_leg(self, plan: CommandPlan, com: Array, liftable: list[bool]) -> int | None:
-        """The leg the crawl's plan steps next (planned again once a foot has moved, or
-        once a leg has lost its patience)."""
-        u = self._crawl_direction(plan)
+    def _planned_leg(
+        self, plan: CommandPlan, u: tuple[float, float] | None, com: Array
+    ) -> int | None:
+        """The leg the crawl's plan toward ``u`` steps next (planned again once a foot has
+        moved, or once a leg has lost its patience)."""
         if u is None:
             return None
         key = (self._event_count, len(self._tired))
         if self._planned is None or self._planned[0] != key:
             assert self._planner is not None
-            fresh = [k for k in range(len(liftable)) if k not in self._tired]
+            fresh = [k for k in range(self.robot.n_legs) if k not in self._tired]
             step = self._planner.plan(self._legs.feet[:, :2].tolist(),
                                       (float(com[0]), float(com[1])), u, legs=fresh,
                                       least_move=step_threshold(self.config, plan, self._ws),
@@ -489,18 +498,14 @@ class FreeGaitController:
         """The feet shift [m] of this tick's crawl sway, or ``None`` when not crawling over
         a leg that waits to lift."""
         leg = self._step_rule.unloading
-        if self._crawl is None or self._rooms is None or leg is None or self._legs.swings:
+        if self._crawl is None or leg is None or self._legs.swings:
             return None
         if self._lift_shifts is not None:
-            target = self._lift_shifts[leg]
-            if target is None:
-                return np.zeros(3)
-            dist = math.hypot(*target)
-            if dist < 1e-9:
-                return np.zeros(3)
-            scale = min(dist, self.config.speed * dt) / dist
-            return np.array([-target[0] * scale, -target[1] * scale, 0.0])
-        dx, dy = self._crawl.sway(self._rooms[leg], self.config.speed * dt)
+            dx, dy = feet_step_toward(self._lift_shifts[leg], self.config.speed * dt)
+        elif self._rooms is not None:
+            dx, dy = self._crawl.sway(self._rooms[leg], self.config.speed * dt)
+        else:
+            return None
         return np.array([dx, dy, 0.0])
 
     def _crawl_footholds(self, leg: int, swing: Swing) -> None:
@@ -512,6 +517,20 @@ class FreeGaitController:
         swing.ground_fixed = True
         if not len(swing.candidates):
             return
+        com = self._com()
+        com_xy = (float(com[0]), float(com[1]))
+        least_move = step_threshold(self.config, plan, self._ws)
+        u = self._crawl_direction(plan)
+        if u is not None:
+            assert self._planner is not None
+            step = self._planner.plan(legs.feet[:, :2].tolist(), com_xy, u, legs=[leg],
+                                      body_now=True, least_move=least_move,
+                                      left=self._left_in_body())
+            if step is not None:
+                x, y = step.first.landing
+                gap = np.hypot(swing.candidates[:, 0] - x, swing.candidates[:, 1] - y)
+                swing.candidates = swing.candidates[np.argsort(gap, kind="stable")]
+                return
         rule = self._step_rule
         assert isinstance(rule, FreeStepRule)
         lags, _ = lags_and_distances(legs, self._refs, plan)
@@ -521,23 +540,9 @@ class FreeGaitController:
             next_leg = stuck
         else:
             next_leg = max((k for k in range(len(lags)) if k != leg), key=lambda k: lags[k])
-        com = self._com()
-        u = self._crawl_direction(plan)
-        if u is not None:
-            assert self._planner is not None
-            step = self._planner.plan(legs.feet[:, :2].tolist(), (float(com[0]), float(com[1])),
-                                      u, legs=[leg], body_now=True,
-                                      least_move=step_threshold(self.config, plan, self._ws),
-                                      left=self._left_in_body())
-            if step is not None:
-                x, y = step.first.landing
-                gap = np.hypot(swing.candidates[:, 0] - x, swing.candidates[:, 1] - y)
-                swing.candidates = swing.candidates[np.argsort(gap, kind="stable")]
-                return
         order = self._crawl.foothold_order(
             leg, swing.candidates[:, :2].tolist(), legs.feet[:, :2].tolist(),
-            (float(com[0]), float(com[1])), next_leg, helping,
-            step_threshold(self.config, plan, self._ws),
+            com_xy, next_leg, helping, least_move,
         )
         swing.candidates = swing.candidates[order]
 

@@ -170,6 +170,18 @@ def rooms(
     return [sway_room(feet_xy, disks, com_xy, k, neighbours[k]) for k in range(len(feet_xy))]
 
 
+def feet_step_toward(target: Point | None, speed_step: float) -> Point:
+    """This tick's feet shift [m] (the opposite of the body's) toward the body shift
+    ``target`` [m], ``speed_step`` [m] at most; zero without a target or when there."""
+    if target is None:
+        return (0.0, 0.0)
+    dist = math.hypot(*target)
+    if dist < 1e-9:
+        return (0.0, 0.0)
+    scale = min(dist, speed_step) / dist
+    return (-target[0] * scale, -target[1] * scale)
+
+
 #: Extra margin [m] over ``stability_margin`` a leg's best sway must reach to take the turn,
 #: and to keep it (less, so that a margin hovering at the threshold does not pass the turn
 #: back and forth), and to which the sway aims.
@@ -220,14 +232,7 @@ class Crawl:
         """This tick's feet shift [m] (the opposite of the body's) toward the least share of
         the best sway that reaches the margin, ``speed_step`` [m] at most; zero if no sway
         reaches it or none is needed."""
-        target = room.shift_for(self._margin + KEEP_EXTRA_M)
-        if target is None:
-            return (0.0, 0.0)
-        dist = math.hypot(*target)
-        if dist < 1e-9:
-            return (0.0, 0.0)
-        scale = min(dist, speed_step) / dist
-        return (-target[0] * scale, -target[1] * scale)
+        return feet_step_toward(room.shift_for(self._margin + KEEP_EXTRA_M), speed_step)
 
     def foothold_order(
         self,
