@@ -166,8 +166,29 @@ def test_a_leg_that_holds_the_turn_too_long_gives_it_up_until_a_foot_moves() -> 
     assert ctl._patience(2 * CRAWL_PATIENCE_S, 3, room) == [True, True, False, False]
     ctl._event(1, "lift")  # a foot moves: every leg may take the turn again
     assert ctl._patience(2 * CRAWL_PATIENCE_S + 0.1, 0, room) == room
-    assert ctl._patience(2 * CRAWL_PATIENCE_S + 0.1, 0, [False, True, True, True]) == [
-        False, True, True, True]
+
+
+def test_a_holder_whose_room_closes_under_the_sway_gives_up_the_turn_at_once() -> None:
+    ctl = FreeGaitController(QUAD, ControllerConfig(stability_margin=0.015))
+    room = [True, True, True, True]
+    assert ctl._patience(0.0, 3, room) == room
+    # The body swayed toward leg 3's lift, but the legs' mass followed the feet and its room
+    # closed: it gives up the turn now, not after the whole wait, and does not take it back
+    # when the sway toward another leg opens its room again.
+    assert ctl._patience(0.01, 3, [True, True, True, False]) == [True, True, True, False]
+    assert ctl._patience(0.02, 1, room) == [True, True, True, False]
+    assert ctl._patience(0.03, 1, [True, False, True, True]) == [True, False, True, False]
+    ctl._event(0, "touchdown")
+    assert ctl._patience(0.04, None, room) == room
+
+
+def test_two_legs_whose_rooms_close_under_their_sways_do_not_pass_the_turn_back_and_forth(
+) -> None:
+    # Random stance 33: the planar plan promised legs 1 and 3 a lift that the sensed margin
+    # never allowed, and the turn passed between them for 1 s before the patience ran out.
+    m = walk(33)
+    assert m["falls"] == 0
+    assert m["displacement_m"] >= 0.3
 
 
 @pytest.mark.parametrize("seed", [3, 4])

@@ -457,13 +457,16 @@ class FreeGaitController:
         return (vx / size, vy / size)
 
     def _patience(self, t: float, holder: int | None, liftable: list[bool]) -> list[bool]:
-        """When the crawl has not lifted a leg for :data:`CRAWL_PATIENCE_S` while one held
-        the turn (the planar plan promised a margin the sensed one does not give, or two
-        legs pass the turn back and forth), the holder has no room until a foot next moves,
-        and the turn and the plan go to another leg."""
+        """When the holder's room to lift has closed under the sway, or the crawl has not
+        lifted a leg for :data:`CRAWL_PATIENCE_S` while one held the turn (the planar plan
+        promised a margin the sensed one does not give: the legs' mass follows the feet),
+        the holder has no room until a foot next moves, and the turn and the plan go to
+        another leg."""
         if self._tired_key != self._event_count:
             self._tired_key, self._tired, self._waiting_since = self._event_count, set(), t
-        if holder is not None and t - self._waiting_since >= CRAWL_PATIENCE_S:
+        if holder is not None and (
+            not liftable[holder] or t - self._waiting_since >= CRAWL_PATIENCE_S
+        ):
             self._tired.add(holder)
             self._waiting_since = t
         return [ok and k not in self._tired for k, ok in enumerate(liftable)]
