@@ -44,8 +44,42 @@ def test_the_share_never_falls_below_the_floor_and_reset_forgets() -> None:
     assert caution.update(0.01, 0) == 1.0
 
 
+def test_a_cautious_start_counts_ground_not_yet_felt_as_refusals() -> None:
+    tau, dt = 3.0, 0.01
+    caution = Caution(tau, 0.1, start=0.25)
+    assert caution.count == pytest.approx(3.0)  # 1 / 0.25 - 1
+    share = caution.update(dt, 0)
+    assert share == pytest.approx(1.0 / (1.0 + 3.0 * math.exp(-dt / tau)), rel=1e-12)
+    for _ in range(599):  # 6 s in all of ground that bears: the body earns its speed
+        share = caution.update(dt, 0)
+    assert share == pytest.approx(1.0 / (1.0 + 3.0 * math.exp(-2.0)), rel=1e-9)
+    # A refusal adds to what is left of the start's count.
+    assert caution.update(0.0, 1) == pytest.approx(1.0 / (2.0 + 3.0 * math.exp(-2.0)))
+    caution.reset()  # a new walk starts cautious again
+    assert caution.count == pytest.approx(3.0)
+    # Off, the start changes nothing; the floor still bounds it.
+    assert Caution(0.0, 0.5, start=0.25).update(dt, 0) == 1.0
+    assert Caution(tau, 0.5, start=0.25).update(dt, 0) == 0.5
+
+
+def test_the_body_starts_slow_where_caution_starts_the_walk_cautious() -> None:
+    base = ControllerConfig(speed=0.2)
+    rate = base.speed * 0.01
+    plain, _ = _body_steps(base, 100)
+    careful, _ = _body_steps(ControllerConfig(speed=0.2, caution_time=3.0, caution_floor=0.2,
+                                              caution_start=0.25), 100)
+    assert max(plain[:50]) > 0.6 * rate
+    # Ground not yet felt counts as three refusals, decaying over 3 s: tick k (at
+    # t = (k + 1) dt) moves the body at most that share of the rate, and it does use it.
+    bound = [rate / (1.0 + 3.0 * math.exp(-(k + 1) * 0.01 / 3.0)) for k in range(100)]
+    assert all(c <= b + 1e-9 for c, b in zip(careful, bound, strict=True))
+    assert max(c / b for c, b in zip(careful, bound, strict=True)) > 0.95
+    assert bound[0] < 0.26 * rate
+
+
 @pytest.mark.parametrize("field, value", [
     ("caution_time", -1.0), ("caution_floor", 0.0), ("caution_floor", 1.5),
+    ("caution_start", 0.0), ("caution_start", 1.5),
 ])
 def test_bad_caution_settings_name_the_field(field: str, value: float) -> None:
     with pytest.raises(ConfigError, match=f"controller.{field}"):

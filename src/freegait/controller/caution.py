@@ -6,8 +6,10 @@ rear of their workspaces, where they can no longer lift; at speed, a refused foo
 tripod leaves three feet under a moving body. So the body's progress rate is scaled by
 ``1 / (1 + r)``, never below ``caution_floor`` of it, where ``r`` counts the refusals with
 an exponential decay of time constant ``caution_time``: one refusal halves the rate, which
-recovers over a few seconds of ground that bears. Only the feet tell the controller about
-the ground; nothing here looks ahead (docs/controller.md, "Caution").
+recovers over a few seconds of ground that bears. Ground not yet felt can start the walk
+cautious (``start``): the count starts where that share of the rate puts it, and the body
+earns its speed on ground that bears. Only the feet tell the controller about the ground;
+nothing here looks ahead (docs/controller.md, "Caution").
 """
 
 from __future__ import annotations
@@ -22,12 +24,15 @@ class Caution:
         time_constant: decay time constant [s] of the refusal count; 0 turns caution off
             (the share is always 1).
         floor: least share of the rate, in (0, 1].
+        start: the share at the start, in (0, 1] (1: the walk starts at the full rate):
+            the count starts at ``1 / start - 1`` refusals.
     """
 
-    def __init__(self, time_constant: float, floor: float) -> None:
+    def __init__(self, time_constant: float, floor: float, start: float = 1.0) -> None:
         self._tau = time_constant
         self._floor = floor
-        self._count = 0.0
+        self._start_count = 1.0 / start - 1.0
+        self._count = self._start_count
         self._seen = 0
 
     @property
@@ -40,7 +45,7 @@ class Caution:
         return self._count
 
     def reset(self) -> None:
-        self._count = 0.0
+        self._count = self._start_count
         self._seen = 0
 
     def update(self, dt: float, refusals: int) -> float:

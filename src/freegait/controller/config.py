@@ -106,6 +106,10 @@ class ControllerConfig:
             exponential decay of this time constant [s] (controller/caution.py; 0, the
             default: never).
         caution_floor: the least share of the progress rate caution leaves, in (0, 1].
+        caution_start: the share of the progress rate caution starts the walk with, in
+            (0, 1] (1, the default: the full rate; with ``caution_time`` > 0 only). Ground
+            not yet felt is treated as if it had refused ``1 / caution_start - 1``
+            footholds, and the body earns its speed where the ground bears.
         crawl_plan_steps: on four legs, the crawl plans this many steps ahead (which leg
             steps, the sway before its lift, where it lands) for the most progress along
             the command (controller/crawl_plan.py; 0: one lift at a time, the greedy crawl).
@@ -152,6 +156,7 @@ class ControllerConfig:
     foot_radius: float | None = None
     caution_time: float = 0.0
     caution_floor: float = 0.5
+    caution_start: float = 1.0
     crawl_plan_steps: int = 4
 
     def __post_init__(self) -> None:
@@ -187,7 +192,7 @@ def _check_field(name: str, value: object) -> None:
         validation.integer(value, field, lo=_COUNTS[name])
     elif name == "use_gyro":
         validation.boolean(value, field)
-    elif name in ("stroke_fraction", "caution_floor"):
+    elif name in ("stroke_fraction", "caution_floor", "caution_start"):
         validation.real(value, field, lo=0.0, hi=1.0, lo_open=True)
     elif name in _NON_NEGATIVE:
         validation.real(value, field, lo=0.0, unit=_NON_NEGATIVE[name])

@@ -172,7 +172,7 @@ class FreeGaitController:
         self._lost = LostFootholdReflex(cfg, robot.neighbours, self._limits.bottom_z)
         self._catch = CatchReflex(cfg)
         self._deadlock = DeadlockMonitor(cfg, self._length)
-        self._caution = Caution(cfg.caution_time, cfg.caution_floor)
+        self._caution = Caution(cfg.caution_time, cfg.caution_floor, cfg.caution_start)
         self._contacts = ContactFilter(robot.n_legs, cfg.contact_off_time)
         self._rolling = SoleRolling(robot, cfg.foot_radius or 0.0)
         self._legs = Legs(refs.copy())
