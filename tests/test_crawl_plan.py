@@ -166,6 +166,8 @@ def test_a_leg_that_holds_the_turn_too_long_gives_it_up_until_a_foot_moves() -> 
     assert ctl._patience(2 * CRAWL_PATIENCE_S, 3, room) == [True, True, False, False]
     ctl._event(1, "lift")  # a foot moves: every leg may take the turn again
     assert ctl._patience(2 * CRAWL_PATIENCE_S + 0.1, 0, room) == room
+    assert ctl._patience(2 * CRAWL_PATIENCE_S + 0.1, 0, [False, True, True, True]) == [
+        False, True, True, True]
 
 
 def test_a_holder_whose_room_closes_under_the_sway_gives_up_the_turn_at_once() -> None:
