@@ -97,20 +97,32 @@ def test_heightfield_reproduces_rough_terrain():
     np.testing.assert_allclose(_ray_heights(m, xs, ys), terrain.height(xs, ys), atol=1e-3)
 
 
-def test_heightfield_holes_are_pits():
+def test_heightfield_holes_are_pits_with_solid_ground_flat_to_the_edge():
     terrain = make_terrain("forbidden_cells", cell=0.04, density=0.3, seed=5)
     m = build_model(builtin_robot("hexapod"), terrain, region=SMALL)
-    c = 0.04
+    c, res = 0.04, 0.01
     i = np.arange(-20, 20)
     cx, cy = np.meshgrid((i + 0.5) * c, (i + 0.5) * c)
     cx, cy = cx.ravel(), cy.ravel()
     solid = terrain.solid(cx, cy)
     assert 0 < np.count_nonzero(~solid) < len(solid)
-    # Cell centres, and points 0.6 cm inside each cell's edges: pits where not solid.
-    for dx, dy in ((0.0, 0.0), (0.014, 0.0), (0.0, -0.014), (-0.014, 0.014)):
-        h = _ray_heights(m, cx + dx, cy + dy)
-        np.testing.assert_allclose(h, terrain.height(cx + dx, cy + dy), atol=1e-6)
-    assert np.all(_ray_heights(m, cx[~solid], cy[~solid]) < -0.29)
+    # Solid cells: flat at the terrain's height up to 1 mm from each edge and corner, where
+    # a cell beside them may be a hole (the ramp lies on the hole's side).
+    edge = 0.5 * c - 0.001
+    for dx, dy in ((0.0, 0.0), (edge, 0.0), (0.0, -edge), (-edge, edge), (edge, edge)):
+        h = _ray_heights(m, cx[solid] + dx, cy[solid] + dy)
+        np.testing.assert_allclose(h, terrain.height(cx[solid] + dx, cy[solid] + dy),
+                                   atol=1e-6)
+    # Hole cells: pits everywhere more than one resolution inside their edges.
+    inner = 0.5 * c - res - 0.001
+    for dx, dy in ((0.0, 0.0), (inner, 0.0), (0.0, -inner), (-inner, inner)):
+        assert np.all(_ray_heights(m, cx[~solid] + dx, cy[~solid] + dy) < -0.29)
+    # Beside a hole, the ramp starts at the edge: 3 mm into a hole whose neighbour is
+    # solid, the ground is already 9 cm down.
+    right = np.flatnonzero(~solid & terrain.solid(cx + c, cy))
+    assert len(right)
+    h = _ray_heights(m, cx[right] + 0.5 * c - 0.003, cy[right])
+    np.testing.assert_allclose(h, -0.3 * 0.3, atol=2e-3)
 
 
 def test_flat_terrain_at_height():

@@ -2,16 +2,20 @@
 
 Terrain
     A MuJoCo ``hfield`` sampled from ``terrain.heightfield`` over ``region`` at
-    ``hfield_resolution`` (default 1 cm). The sample grid is offset by half a resolution
-    (samples at ``(k + 1/2) * resolution``) so that the 1-resolution-wide ramps a heightfield
-    puts at every height discontinuity are centred on the boundaries of cells laid out on
-    a lattice through the origin (forbidden cells have a corner at the origin): the solid
-    region seen by MuJoCo differs from ``terrain.solid`` by at most ``resolution / 2``.
+    ``hfield_resolution`` (default 1 cm), on the lattice through the origin (samples at
+    ``k * resolution``, where the edges of forbidden cells and stepping stones lie when a
+    cell is a whole number of samples wide). A heightfield puts a 1-resolution-wide ramp at
+    every height discontinuity; each sample takes the highest of the four cells that meet
+    at it, so every ramp lies on the low side of its edge: ground that ``terrain`` calls
+    solid is flat in MuJoCo up to its very edge, and a hole is exact at its rim. (With ramps
+    centred on the edges, a foot standing a few millimetres inside a solid cell stood on the
+    ramp's shoulder and slid into the hole under load; docs/mujoco.md, "Sharp rims".)
     Holes are pits ``terrain.hole_depth`` (0.3 m) deep; with 1 cm sampling a 4 cm forbidden
-    cell is a pit 3 cm wide at the floor, 4 cm wide at mid-depth and 5 cm at the rim, into
-    which a 1 cm foot sphere drops. Solid cells are *not* boxes: a box per solid cell would
-    be ~ 10^4 geoms over a 6 m square, while the heightfield gives a near-vertical wall
-    (0.3 m over 1 cm) at a fraction of the collision cost. Step risers become 1 cm ramps.
+    cell is a pit 4 cm wide at the rim and 2 cm at the floor (each wall leans 1 cm over the
+    0.3 m: 2 mm over the 5 cm a foot reaches down), into which a 1 cm foot sphere drops.
+    Solid cells are *not* boxes: a box per solid cell would be ~ 10^4 geoms over a 6 m
+    square, while the heightfield gives a near-vertical wall (0.3 m over 1 cm) at a
+    fraction of the collision cost. Step risers become 1 cm ramps.
 
 Drawn terrain
     The colliding heightfield is in geom group 3, which MuJoCo's default visual options
@@ -35,6 +39,7 @@ import numpy as np
 from freegait import validation
 from freegait.errors import ConfigError
 from freegait.sim.mujoco_parts import builtin_texture, set_contact
+from freegait.terrain.base import Heightfield, Terrain
 
 #: Name of the terrain heightfield geom (collides; in COLLISION_GROUP, not drawn).
 TERRAIN_GEOM = "terrain"
@@ -93,7 +98,7 @@ def add_terrain(
     """Add the collision heightfield of ``terrain`` over ``region``, its ground material and
     its drawn copies to ``spec`` (module docstring)."""
     grid = _sample_box(region, resolution)
-    hf = terrain.heightfield(*grid, resolution)  # type: ignore[attr-defined]
+    hf = _solid_biased(terrain, grid, resolution)
     data, lo, span = _normalised(hf.heights)
     rx, ry = _add_hfield_asset(spec, hf, data, span)
     _add_ground_material(spec, rx, ry)
@@ -112,15 +117,45 @@ def add_terrain(
 def _sample_box(
     region: tuple[float, float, float, float], resolution: float
 ) -> tuple[float, float, float, float]:
-    """The first and last sample coordinates covering ``region``, at ``(k + 1/2) *
-    resolution``: ramps centred on lattice boundaries (module docstring)."""
+    """The first and last sample coordinates covering ``region``, on the lattice
+    ``k * resolution`` (module docstring)."""
     x0, x1, y0, y1 = region
-    half = 0.5 * resolution
-    sx0 = (math.floor((x0 - half) / resolution) + 0.5) * resolution
-    sy0 = (math.floor((y0 - half) / resolution) + 0.5) * resolution
-    sx1 = (math.ceil((x1 - half) / resolution) + 0.5) * resolution
-    sy1 = (math.ceil((y1 - half) / resolution) + 0.5) * resolution
-    return sx0, sx1, sy0, sy1
+    return (math.floor(x0 / resolution) * resolution, math.ceil(x1 / resolution) * resolution,
+            math.floor(y0 / resolution) * resolution, math.ceil(y1 / resolution) * resolution)
+
+
+#: Offset [m] of the four points around a sample whose solidity it takes: far below any
+#: resolution, far above the rounding of ``k * resolution``.
+EDGE_PROBE_M = 1e-7
+
+
+def _solid_biased(
+    terrain: object, grid: tuple[float, float, float, float], resolution: float
+) -> Heightfield:
+    """``terrain``'s heightfield on ``grid``, each sample the highest of the terrain just
+    beside it in the four diagonal directions (module docstring). For a
+    :class:`~freegait.terrain.base.Terrain` that is its surface, less ``hole_depth`` only
+    where all four cells are holes (a jump of the surface itself, a step's riser, keeps the
+    ramp where the samples put it); any other object with a ``heightfield`` method is
+    sampled four times."""
+    sx0, sx1, sy0, sy1 = grid
+    e = EDGE_PROBE_M
+    offsets = ((e, e), (-e, e), (e, -e), (-e, -e))
+    if not isinstance(terrain, Terrain):
+        fields = [
+            terrain.heightfield(sx0 + dx, sx1 + dx, sy0 + dy, sy1 + dy, resolution)  # type: ignore[attr-defined]
+            for dx, dy in offsets
+        ]
+        heights = np.max([np.asarray(f.heights, dtype=float) for f in fields], axis=0)
+        return Heightfield(sx0, sy0, resolution, heights)
+    # The grid's samples as Terrain.heightfield lays them out.
+    xs = (sx0 + np.arange(math.floor((sx1 - sx0) / resolution + 1e-9) + 1) * resolution)[None, :]
+    ys = (sy0 + np.arange(math.floor((sy1 - sy0) / resolution + 1e-9) + 1) * resolution)[:, None]
+    solid = np.zeros((ys.shape[0], xs.shape[1]), dtype=bool)
+    for dx, dy in offsets:
+        solid |= terrain.solid(xs + dx, ys + dy)
+    surface = terrain.surface(xs, ys)
+    return Heightfield(sx0, sy0, resolution, np.where(solid, surface, surface - terrain.hole_depth))
 
 
 def _normalised(heights: object) -> tuple[np.ndarray, float, float]:
