@@ -17,6 +17,7 @@ from freegait.interface import Action
 from freegait.robot import builtin_robot
 from freegait.sim.mujoco_sim import MujocoSimulator
 from freegait.terrain import Heightfield, make_terrain
+from freegait.terrain.base import sample_axes
 
 ROBOTS = ("hexapod", "octopod", "quadruped")
 SMALL = (-1.0, 1.0, -1.0, 1.0)
@@ -207,21 +208,21 @@ class _OneHole:
 
     centre: tuple[float, float]
     half: float = 0.03
-    depth: float = 0.3
+    hole_depth: float = 0.3
 
     def solid(self, x, y):
         x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
         return ~((np.abs(x - self.centre[0]) < self.half)
                  & (np.abs(y - self.centre[1]) < self.half))
 
+    def surface(self, x, y):
+        return np.zeros(np.broadcast_shapes(np.shape(x), np.shape(y)))
+
     def height(self, x, y):
-        return np.where(self.solid(x, y), 0.0, -self.depth)
+        return np.where(self.solid(x, y), 0.0, -self.hole_depth)
 
     def heightfield(self, x_min, x_max, y_min, y_max, resolution):
-        nx = math.floor((x_max - x_min) / resolution + 1e-9) + 1
-        ny = math.floor((y_max - y_min) / resolution + 1e-9) + 1
-        xs = x_min + np.arange(nx) * resolution
-        ys = y_min + np.arange(ny) * resolution
+        xs, ys = sample_axes(x_min, x_max, y_min, y_max, resolution)
         return Heightfield(x_min, y_min, resolution, self.height(xs[None, :], ys[:, None]))
 
 

@@ -38,8 +38,9 @@ import numpy as np
 
 from freegait import validation
 from freegait.errors import ConfigError
+from freegait.interface import Terrain as TerrainProtocol
 from freegait.sim.mujoco_parts import builtin_texture, set_contact
-from freegait.terrain.base import Heightfield, Terrain
+from freegait.terrain.base import Heightfield, sample_axes
 
 #: Name of the terrain heightfield geom (collides; in COLLISION_GROUP, not drawn).
 TERRAIN_GEOM = "terrain"
@@ -98,7 +99,7 @@ def add_terrain(
     """Add the collision heightfield of ``terrain`` over ``region``, its ground material and
     its drawn copies to ``spec`` (module docstring)."""
     grid = _sample_box(region, resolution)
-    hf = _solid_biased(terrain, grid, resolution)
+    hf = _solid_biased(terrain, grid, resolution)  # type: ignore[arg-type]
     data, lo, span = _normalised(hf.heights)
     rx, ry = _add_hfield_asset(spec, hf, data, span)
     _add_ground_material(spec, rx, ry)
@@ -130,31 +131,20 @@ EDGE_PROBE_M = 1e-7
 
 
 def _solid_biased(
-    terrain: object, grid: tuple[float, float, float, float], resolution: float
+    terrain: TerrainProtocol, grid: tuple[float, float, float, float], resolution: float
 ) -> Heightfield:
-    """``terrain``'s heightfield on ``grid``, each sample the highest of the terrain just
-    beside it in the four diagonal directions (module docstring). For a
-    :class:`~freegait.terrain.base.Terrain` that is its surface, less ``hole_depth`` only
-    where all four cells are holes (a jump of the surface itself, a step's riser, keeps the
-    ramp where the samples put it); any other object with a ``heightfield`` method is
-    sampled four times."""
+    """``terrain``'s heightfield on ``grid``, where a sample is solid when the terrain is
+    solid just beside it in any of the four diagonal directions (module docstring): the
+    surface at the sample, less ``hole_depth`` only where all four cells are holes. A jump
+    of the surface itself (a step's riser) keeps the ramp where the samples put it."""
     sx0, sx1, sy0, sy1 = grid
+    xs, ys = sample_axes(sx0, sx1, sy0, sy1, resolution)
+    x, y = xs[None, :], ys[:, None]
     e = EDGE_PROBE_M
-    offsets = ((e, e), (-e, e), (e, -e), (-e, -e))
-    if not isinstance(terrain, Terrain):
-        fields = [
-            terrain.heightfield(sx0 + dx, sx1 + dx, sy0 + dy, sy1 + dy, resolution)  # type: ignore[attr-defined]
-            for dx, dy in offsets
-        ]
-        heights = np.max([np.asarray(f.heights, dtype=float) for f in fields], axis=0)
-        return Heightfield(sx0, sy0, resolution, heights)
-    # The grid's samples as Terrain.heightfield lays them out.
-    xs = (sx0 + np.arange(math.floor((sx1 - sx0) / resolution + 1e-9) + 1) * resolution)[None, :]
-    ys = (sy0 + np.arange(math.floor((sy1 - sy0) / resolution + 1e-9) + 1) * resolution)[:, None]
-    solid = np.zeros((ys.shape[0], xs.shape[1]), dtype=bool)
-    for dx, dy in offsets:
-        solid |= terrain.solid(xs + dx, ys + dy)
-    surface = terrain.surface(xs, ys)
+    solid = np.zeros((len(ys), len(xs)), dtype=bool)
+    for dx, dy in ((e, e), (-e, e), (e, -e), (-e, -e)):
+        solid |= terrain.solid(x + dx, y + dy)
+    surface = terrain.surface(x, y)
     return Heightfield(sx0, sy0, resolution, np.where(solid, surface, surface - terrain.hole_depth))
 
 

@@ -84,6 +84,18 @@ class Heightfield:
         return self.y_min + np.arange(self.ny) * self.resolution
 
 
+def sample_axes(
+    x_min: float, x_max: float, y_min: float, y_max: float, resolution: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The sample coordinates ``(xs, ys)`` [m] of a grid from ``(x_min, y_min)`` at
+    ``resolution`` covering ``[x_min, x_max] x [y_min, y_max]``: the last row/column lies at
+    or just below the requested maximum."""
+    # The epsilon keeps an exact multiple of the resolution from losing its last sample.
+    nx = math.floor((x_max - x_min) / resolution + 1e-9) + 1
+    ny = math.floor((y_max - y_min) / resolution + 1e-9) + 1
+    return x_min + np.arange(nx) * resolution, y_min + np.arange(ny) * resolution
+
+
 def kind_class(kind: object) -> type[Terrain]:
     """The class of the terrain kind named ``kind``, else ``ConfigError`` on ``terrain.kind``."""
     if not isinstance(kind, str) or kind not in KINDS:
@@ -257,11 +269,7 @@ class Terrain(ABC):
         x1 = check_real("heightfield.x_max", x_max, lo=x0)
         y0 = check_real("heightfield.y_min", y_min)
         y1 = check_real("heightfield.y_max", y_max, lo=y0)
-        # The epsilon keeps an exact multiple of the resolution from losing its last sample.
-        nx = math.floor((x1 - x0) / res + 1e-9) + 1
-        ny = math.floor((y1 - y0) / res + 1e-9) + 1
-        xs = x0 + np.arange(nx) * res
-        ys = y0 + np.arange(ny) * res
+        xs, ys = sample_axes(x0, x1, y0, y1, res)
         return Heightfield(x0, y0, res, self.height(xs[None, :], ys[:, None]))
 
     def describe(self) -> dict[str, Any]:
@@ -281,5 +289,6 @@ __all__ = [
     "Heightfield",
     "Terrain",
     "kind_class",
+    "sample_axes",
     "terrain_from_params",
 ]
