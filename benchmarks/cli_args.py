@@ -49,6 +49,24 @@ def controller_setting(text: str) -> tuple[str, Any]:
     return key.strip(), parsed
 
 
+def check_controller(parser: argparse.ArgumentParser, settings: dict[str, Any]) -> None:
+    """Refuse ``--set`` settings that are no valid ``[controller]`` table: one error line
+    naming the field, exit 2, before any episode runs."""
+    from freegait.controller.config import ControllerConfig
+    from freegait.errors import FreegaitError
+
+    def refuse(why: str) -> None:
+        parser.exit(2, f"{parser.prog}: error: argument --set: {why}\n")
+
+    for key in settings:
+        if key not in ControllerConfig.field_names():
+            refuse(f"controller.{key}: not a controller setting (docs/scenarios.md)")
+    try:
+        ControllerConfig(**settings)
+    except FreegaitError as exc:
+        refuse(str(exc))
+
+
 def density(text: str) -> float:
     """A share of holes in [0, 1)."""
     value = float(text)

@@ -19,22 +19,27 @@ from __future__ import annotations
 
 import argparse
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 from functools import partial
 from typing import Any
 
-from cli_args import non_negative
+from cli_args import check_controller, controller_setting, non_negative
 
 from freegait.run import run_episode
 from freegait.scenario import demo_scenario_text, load_scenario
 from freegait.sim.seen_footholds import seeing
 
 
-def _episode(job: tuple[str, int], margin: float | None = None) -> dict[str, Any]:
+def _episode(job: tuple[str, int], margin: float | None = None,
+             controller: dict[str, Any] | None = None) -> dict[str, Any]:
     sim, seed = job
     text = demo_scenario_text().replace('sim = "kinematic"', f'sim = "{sim}"')
     text = text.replace("seed = 7", f"seed = {seed}", 1)
+    scenario = load_scenario(text)
+    if controller:
+        scenario = replace(scenario, controller=replace(scenario.controller, **controller))
     setup = seeing(margin) if sim == "mujoco" else None
-    return run_episode(load_scenario(text), progress=False, setup=setup).metrics
+    return run_episode(scenario, progress=False, setup=setup).metrics
 
 
 def _seeds(text: str) -> list[int]:
@@ -61,10 +66,14 @@ def main() -> None:
     parser.add_argument("--ratio", type=float, default=0.6)
     parser.add_argument("--seen-footholds", type=non_negative, default=None, metavar="MARGIN",
                         help="MuJoCo sees the footholds, MARGIN [m] from holes")
+    parser.add_argument("--set", type=controller_setting, action="append", default=[],
+                        metavar="KEY=VALUE", help="a [controller] setting of both runs "
+                        "(repeatable)")
     args = parser.parse_args()
+    check_controller(parser, dict(args.set))
     seeds = _seeds(args.seeds)
     jobs = [(sim, seed) for seed in seeds for sim in ("kinematic", "mujoco")]
-    run = partial(_episode, margin=args.seen_footholds)
+    run = partial(_episode, margin=args.seen_footholds, controller=dict(args.set))
     with ProcessPoolExecutor(args.workers) as pool:
         metrics = dict(zip(jobs, pool.map(run, jobs), strict=True))
     print("| seed | passes | falls | longest stall [s] |"

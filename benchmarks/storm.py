@@ -13,6 +13,9 @@ perception of the terrain, ``MARGIN`` [m] clear of holes' edges (docs/mujoco.md,
 seen")::
 
     MUJOCO_GL=egl .venv/bin/python benchmarks/storm.py [--minutes 10] [--seed 0] [--workers 2]
+                                                       [--set KEY=VALUE ...]
+
+``--set`` gives both runs a ``[controller]`` setting (for example ``--set righting_tilt=0.2``).
 
 The ground covers 20 m x 20 m (one period of the terrain's tiling): a storm is a random walk
 and wanders several metres.
@@ -29,7 +32,7 @@ from typing import Any
 
 import numpy as np
 import tomlkit
-from cli_args import at_least, non_negative, positive
+from cli_args import at_least, check_controller, controller_setting, non_negative, positive
 
 from freegait.bench_episode import random_commands
 from freegait.metrics import progress_ratios
@@ -56,12 +59,14 @@ def storm_commands(rng: np.random.Generator, duration: float) -> list[dict[str, 
     return out
 
 
-def scenario_dict(sim: str, minutes: float, seed: int) -> dict[str, Any]:
-    """The storm's scenario as parsed TOML; the commands and the terrain come from ``seed``."""
+def scenario_dict(sim: str, minutes: float, seed: int,
+                  controller: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The storm's scenario as parsed TOML; the commands and the terrain come from ``seed``,
+    ``controller`` is its ``[controller]`` table."""
     duration = 60.0 * minutes
     rough = {"kind": "rough", "amplitude": 0.02, "wavelength": 0.4, "seed": seed}
     return {
-        "duration": duration, "sim": sim, "seed": seed,
+        "duration": duration, "sim": sim, "seed": seed, "controller": dict(controller or {}),
         "terrain": {"kind": "forbidden_cells", "cell": 0.05, "density": 0.15, "base": rough},
         "mujoco": {"region": REGION},
         "commands": storm_commands(np.random.default_rng(seed), duration),
@@ -69,9 +74,10 @@ def scenario_dict(sim: str, minutes: float, seed: int) -> dict[str, Any]:
 
 
 def _episode(job: tuple[str, float, int, str | None],
-             margin: float | None = None) -> dict[str, Any]:
+             margin: float | None = None,
+             controller: dict[str, Any] | None = None) -> dict[str, Any]:
     sim, minutes, seed, out = job
-    data = scenario_dict(sim, minutes, seed)
+    data = scenario_dict(sim, minutes, seed, controller)
     # With its text, the run's scenario.toml (--out) runs the same episode again.
     scenario = scenario_from_dict(data, source=tomlkit.dumps(data))
     out_dir = None if out is None else Path(out) / sim
@@ -106,15 +112,19 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="write each run's outputs (log, plots) to OUT/<sim>")
     p.add_argument("--seen-footholds", type=non_negative, default=None, metavar="MARGIN",
                    help="MuJoCo sees the footholds, MARGIN [m] from holes")
+    p.add_argument("--set", type=controller_setting, action="append", default=[],
+                   metavar="KEY=VALUE", help="a [controller] setting of both runs (repeatable)")
     return p
 
 
 def main() -> None:
-    args = parser().parse_args()
+    p = parser()
+    args = p.parse_args()
+    check_controller(p, dict(args.set))
     sims = ("mujoco", "kinematic")
     with ProcessPoolExecutor(args.workers) as pool:
         jobs = [(s, args.minutes, args.seed, args.out) for s in sims]
-        run = partial(_episode, margin=args.seen_footholds)
+        run = partial(_episode, margin=args.seen_footholds, controller=dict(args.set))
         got = dict(zip(sims, pool.map(run, jobs), strict=True))
     print("| sim | sim time [s] | falls | stalled | longest stall [s] | stall time [s] |"
           " longest swing [s] | catches | aborts | escapes | distance [m] | wall [s] |"

@@ -34,6 +34,7 @@ tracking = _load("tracking")
 storm = _load("storm")
 stances = _load("random_stances")
 holes = _load("hole_stance")
+demo_seeds = _load("demo_seeds")
 
 
 @pytest.mark.parametrize(("script", "args", "field"), [
@@ -124,6 +125,30 @@ def test_storm_scenario_is_rough_ground_with_cells() -> None:
     assert scenario.terrain_params["density"] == 0.15
     assert scenario.terrain_params["cell"] == 0.05
     assert scenario.terrain_params["base"]["amplitude"] == 0.02
+
+
+def test_storm_controller_settings_reach_the_scenario() -> None:
+    scenario = scenario_from_dict(storm.scenario_dict("mujoco", 1.0, 3, {"righting_tilt": 0.0}))
+    assert scenario.controller.righting_tilt == 0.0
+    assert scenario_from_dict(storm.scenario_dict("mujoco", 1.0, 3)).controller.righting_tilt > 0
+
+
+@pytest.mark.parametrize(("module", "setting", "field"), [
+    (storm, "bogus=1", "controller.bogus"),
+    (storm, "righting_tilt=-1", "controller.righting_tilt"),
+    (demo_seeds, "speed=0", "controller.speed"),
+])
+def test_storm_and_demo_seeds_bad_setting_is_one_line_exit_2_before_any_run(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+    module: ModuleType, setting: str, field: str,
+) -> None:
+    monkeypatch.setattr(sys, "argv", ["script.py", "--set", setting])
+    monkeypatch.setattr(module, "ProcessPoolExecutor", None)  # no run may start
+    with pytest.raises(SystemExit) as exc:
+        module.main()
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--set" in err and field in err
 
 
 def test_ratio_summary_counts_short_segments_and_skips_none() -> None:

@@ -104,7 +104,7 @@ def test_optional_fields_on_some_ticks_only_are_refused() -> None:
 
 def test_event_kinds_cover_what_a_debugger_needs() -> None:
     assert set(EVENT_KINDS) == {"lift", "touchdown", "return", "refusal", "catch", "abort",
-                                "escape", "restep", "deadlock"}
+                                "escape", "restep", "deadlock", "righting"}
 
 
 def _row(n: int = 6, t: float = 0.0) -> dict[str, Any]:

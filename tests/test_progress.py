@@ -242,6 +242,7 @@ def test_longest_swing_catches_and_aborts() -> None:
     m = compute_metrics(log, STRAIGHT)
     assert m["longest_swing_s"] == pytest.approx(2.55)
     assert (m["catches"], m["swing_aborts"]) == (4, 1)
+    assert m["rightings"] == 0
     # With lift and touch-down events, back-to-back swings (a touch-down and the next lift
     # at the same time) are two swings, not one long one; a swing open at the end counts
     # to the log's end.
@@ -251,6 +252,8 @@ def test_longest_swing_catches_and_aborts() -> None:
     assert longest_swing_s(log) == pytest.approx(0.6)
     log.events = event_array([(0.10, 1, "lift"), (0.50, 1, "touchdown"), (2.20, 0, "lift")])
     assert longest_swing_s(log) == pytest.approx(log.time[-1] - 2.20)
+    log.events = event_array([(1.0, -1, "righting"), (1.2, 2, "lift"), (4.0, -1, "righting")])
+    assert compute_metrics(log, STRAIGHT)["rightings"] == 2
 
 
 @pytest.mark.parametrize(

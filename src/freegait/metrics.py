@@ -65,6 +65,7 @@ METRIC_KEYS = (
     "deadlock_escapes",
     "catches",
     "swing_aborts",
+    "rightings",
     "longest_swing_s",
     "duty_factor",
     "stalled",
@@ -328,6 +329,7 @@ def _counter_metrics(log: EpisodeLog) -> dict[str, Any]:
         "deadlock_escapes": int(log.escapes[-1]) if n else 0,
         "catches": _last(log.catches),
         "swing_aborts": _last(log.aborts),
+        "rightings": int(np.count_nonzero(log.events["kind"] == "righting")),
         "longest_swing_s": longest_swing_s(log),
         "duty_factor": float(np.mean(log.stance)) if n else 0.0,
     }

@@ -66,6 +66,7 @@ METRIC_HELP = {
     "longest_stall_s": "longest stretch of such windows",
     "catches": "catch-reflex firings",
     "swing_aborts": "swings aborted back to their lift-off point",
+    "rightings": "times the body was levelled before walking on (righting_tilt)",
     "longest_swing_s": "longest time a leg spent out of support",
     "segments": "per command: progress achieved / asked for",
     "commands": "commands in the scenario",

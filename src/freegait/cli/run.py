@@ -44,6 +44,7 @@ def format_summary(result: Any, source: str, files: dict[str, Path] | None) -> s
         f"  steps {m['steps']}, foothold retries {m['foothold_retries']}, "
         f"deadlock escapes {m['deadlock_escapes']}, duty factor {m['duty_factor']:.2f}",
         f"  catches {_count(m.get('catches'))}, swing aborts {_count(m.get('swing_aborts'))}, "
+        f"rightings {m.get('rightings', 0)}, "
         f"longest swing {m.get('longest_swing_s', 0.0):.2f} s",
         f"  stalled: {'yes' if m['stalled'] else 'no'} (longest stall "
         f"{m.get('longest_stall_s', 0.0):.1f} s, {m.get('stall_time_s', 0.0):.1f} s in all; "

@@ -11,7 +11,7 @@ scaled down until no supporting foot leaves its workspace and the robot stays st
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,6 +27,7 @@ from freegait.controller.config import ControllerConfig
 from freegait.controller.legs import Legs
 from freegait.controller.odometry import Odometry
 from freegait.controller.plan import CommandPlan
+from freegait.controller.righting import levelling_rotation
 from freegait.geometry import planar_exp, rot_x, rot_y, rot_z, transform_points
 from freegait.robot.workspace import CylinderWorkspaces
 from freegait.stability import static_margin
@@ -183,6 +184,7 @@ class BodyMotion:
         escaping: bool,
         unloading: int | None,
         sway: Array | None = None,
+        level: bool = False,
     ) -> BodyStep:
         """The body step of this tick. ``sway``: a crawl's feet shift [m] toward the sway
         a waiting lift needs (controller/crawl.py), tried before any other motion."""
@@ -194,6 +196,10 @@ class BodyMotion:
         # sensor is off says nothing about the ground.
         support = legs.feet[legs.bearing]
         dz, posture_rot = self._posture(dt, gain, support, legs.bearing)
+        if level:
+            # Righting (controller/righting.py): the attitude turns toward level, whatever
+            # the feet that still bear say, and the margin does not hold it back.
+            posture_rot = levelling_rotation(gravity, cfg.attitude_rate * dt)
         free = escaping or cfg.balance == "free"
         planar_rot, planar_shift = self._planar(dt, gain, legs.feet, plan, free)
         extra, extra_yaw = np.zeros(3), 0.0
@@ -216,6 +222,8 @@ class BodyMotion:
             options = [(np.eye(3), sway), options[0], options[1]]
         wanted = self._size(*options[0])
         tick = self._tick(legs, support, gravity, com)
+        if level:
+            tick = replace(tick, margin_floor=-np.inf)
         for rot, shift in options:
             for scale in STEP_SCALES:
                 transform = compose(dz, posture_rot, rot, shift, scale)

@@ -17,7 +17,7 @@ _COUNTS = {"search_rings": 1, "swing_budget_refusals": 1, "catch_budget": 1, "ho
 _NON_NEGATIVE = {"duty_delay": "", "min_step": "", "lag_tolerance": "", "contact_off_time": "",
                  "return_rest_time": "", "press_depth": "", "sink_depth": "", "probe_depth": "",
                  "stability_margin": "m", "foot_radius": "m",
-                 "min_margin": "m", "caution_time": "s"}
+                 "min_margin": "m", "caution_time": "s", "righting_tilt": "rad"}
 #: Fields checked together by :func:`~freegait.controller.periodic.validate_gait`.
 _GAIT_FIELDS = ("gait", "duty_factor")
 
@@ -113,6 +113,13 @@ class ControllerConfig:
         crawl_plan_steps: on four legs, the crawl plans this many steps ahead (which leg
             steps, the sway before its lift, where it lands) for the most progress along
             the command (controller/crawl_plan.py; 0: one lift at a time, the greedy crawl).
+        righting_tilt: a body tilted more than this [rad] from level (sensed by the IMU)
+            for ``righting_delay`` while a supporting foot senses no ground is levelled
+            about its feet before the robot walks on; righting ends below half this tilt
+            (controller/righting.py; default 0.2; 0: never).
+        righting_delay: how long [s] the tilt must last before righting starts.
+        righting_limit: the longest righting [s]; after one that gave up, the controller
+            waits as long before it rights the body again.
     """
 
     speed: float = 0.4
@@ -158,6 +165,9 @@ class ControllerConfig:
     caution_floor: float = 0.5
     caution_start: float = 1.0
     crawl_plan_steps: int = 4
+    righting_tilt: float = 0.2
+    righting_delay: float = 0.5
+    righting_limit: float = 3.0
 
     def __post_init__(self) -> None:
         for f in fields(self):

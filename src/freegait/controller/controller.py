@@ -41,6 +41,7 @@ from freegait.controller.periodic import PeriodicGait
 from freegait.controller.periodic_rule import PeriodicStepRule
 from freegait.controller.plan import CommandPlan, stroke_for
 from freegait.controller.reflexes import MIN_SUPPORT, CatchReflex, LostFootholdReflex
+from freegait.controller.righting import REACH_BELOW_M, Righting, tilt_of
 from freegait.controller.rolling import SoleRolling
 from freegait.controller.sensing import ContactFilter
 from freegait.controller.step_rule import FreeStepRule, lags_and_distances, step_threshold
@@ -101,7 +102,8 @@ class ControllerEvent:
         time: when [s].
         leg: leg index (-1: the whole robot).
         kind: ``"lift"``, ``"touchdown"``, ``"return"`` (an aborted swing landed back),
-            ``"refusal"``, ``"catch"``, ``"abort"``, ``"restep"``, ``"deadlock"``, ``"escape"``.
+            ``"refusal"``, ``"catch"``, ``"abort"``, ``"restep"``, ``"deadlock"``, ``"escape"``,
+            ``"righting"`` (the body is levelled before walking on; controller/righting.py).
     """
 
     time: float
@@ -173,6 +175,8 @@ class FreeGaitController:
         self._catch = CatchReflex(cfg)
         self._deadlock = DeadlockMonitor(cfg, self._length)
         self._caution = Caution(cfg.caution_time, cfg.caution_floor, cfg.caution_start)
+        self._righting = Righting(cfg.righting_tilt, 0.5 * cfg.righting_tilt, cfg.righting_delay,
+                                  cfg.righting_limit)
         self._contacts = ContactFilter(robot.n_legs, cfg.contact_off_time)
         self._rolling = SoleRolling(robot, cfg.foot_radius or 0.0)
         self._legs = Legs(refs.copy())
@@ -227,6 +231,7 @@ class FreeGaitController:
         for role in (
             self._footholds, self._step_rule, self._body, self._lost, self._catch,
             self._deadlock, self._odometry, self._contacts, self._rolling, self._caution,
+            self._righting,
         ):
             role.reset()
 
@@ -277,32 +282,40 @@ class FreeGaitController:
         contact = self._contacts.update(t, obs.contact)
         touched = self._touchdowns(obs)
         com = self._com()
+        was_righting = self._righting.active
+        righting = self._righting.update(
+            dt, tilt_of(gravity), bool((legs.stance & ~contact).any())
+        )
+        if righting and not was_righting:
+            self._event(-1, "righting")
         self._lost.update(
             t, dt, legs, contact, self._restep, self._abort,
             lambda leg: self._sensed_margin(_without(legs.stance, leg), com, gravity)
             >= self.config.min_margin,
             gravity=gravity,
+            reach_below=REACH_BELOW_M if righting else 0.0,
         )
         attitude = np.array([sensors.roll, sensors.pitch])
         tilt = self._body.commanded_tilt
         for leg in self._catch.update(t, dt, attitude, tilt, legs, com, gravity):
             self._footholds.catch_target(leg, legs.swings[leg])
             self._event(leg, "catch")
-        self._decide_lifts(t, plan, gravity, com)
+        if not righting:
+            self._decide_lifts(t, plan, gravity, com)
         # Caution slows only the body; the deadlock judge still expects the command's rate.
-        share = self._caution.update(dt, self._footholds.retries)
+        share = 0.0 if righting else self._caution.update(dt, self._footholds.retries)
         body_plan = replace(plan, rate=plan.rate * share) if share < 1.0 and plan.moving else plan
         body = self._body.step(
             dt, legs, body_plan, self._odometry, gravity=gravity, com=com,
             escaping=self._deadlock.escaping, unloading=self._step_rule.unloading,
-            sway=self._crawl_sway(dt),
+            sway=None if righting else self._crawl_sway(dt), level=righting,
         )
         escapes = self._deadlock.escapes
         self._deadlock.update(
             t, dt, moving=plan.moving, stepping=bool(legs.swings),
             progressing=body.progressing, blocked=body.blocked, touched=touched,
         )
-        self._move_body(body.transform, sensors.yaw_rate, dt)
+        self._move_body(body.transform, sensors.yaw_rate, dt, righting)
         self._recover(t, plan)
         if self._deadlock.escapes != escapes:
             self._event(-1, "escape")
@@ -597,7 +610,9 @@ class FreeGaitController:
         if not self._deadlock.escaping:
             self._deadlock.escape(t)
 
-    def _move_body(self, transform: Array, yaw_rate: float | None, dt: float) -> None:
+    def _move_body(
+        self, transform: Array, yaw_rate: float | None, dt: float, righting: bool = False
+    ) -> None:
         legs = self._legs
         legs.feet[legs.stance] = transform_points(transform, legs.feet[legs.stance])
         rolled = self._rolling.shift()
@@ -608,8 +623,9 @@ class FreeGaitController:
         loose = legs.stance & ~legs.bearing
         if loose.any():
             z = legs.feet[loose, 2]
+            below = REACH_BELOW_M if righting else 0.0
             legs.feet[loose, 2] = np.clip(
-                z, self._limits.bottom_z[loose], self._limits.top_z[loose]
+                z, self._limits.bottom_z[loose] - below, self._limits.top_z[loose]
             )
         measured = yaw_rate * dt if self.config.use_gyro and yaw_rate is not None else None
         self._odometry.move(transform, measured)

@@ -98,13 +98,15 @@ class LostFootholdReflex:
         self.sinking &= legs.stance
         self.sinking |= legs.stance & (self._sunk < -self._config.sink_depth)
 
-    def _press(self, leg: int, legs: Legs, dt: float, tipping: bool) -> None:
+    def _press(
+        self, leg: int, legs: Legs, dt: float, tipping: bool, reach_below: float = 0.0
+    ) -> None:
         """Push an unfelt supporting foot down toward the ground it lost; by ``press_depth``
         at most, or to the workspace's bottom while the robot is ``tipping`` (fewer than
         three feet sense the ground: the feet on the raised side hang in the air, and
         reaching the ground puts the body back on them)."""
         cfg = self._config
-        room = legs.feet[leg, 2] - self._bottom_z[leg]
+        room = legs.feet[leg, 2] - (self._bottom_z[leg] - reach_below)
         if not tipping:
             room = min(cfg.press_depth - self._pressed[leg], room)
         step = min(cfg.press_depth / cfg.contact_loss_time * dt, room)
@@ -134,8 +136,10 @@ class LostFootholdReflex:
         abort: Callable[[int], None],
         stable_without: Callable[[int], bool] = lambda leg: True,
         gravity: Array | None = None,
+        reach_below: float = 0.0,
     ) -> None:
-        """Press unfelt supporting feet down; re-step lost footholds through ``lift``
+        """Press unfelt supporting feet down (to ``reach_below`` [m] under the workspace's
+        bottom while the body is being levelled); re-step lost footholds through ``lift``
         (aborting failing neighbours' swings through ``abort``) when the robot stays
         stable without them (``stable_without``); then judge ``legs.sensed`` and
         ``legs.bearing``. ``gravity`` (body frame) lets sinking feet be judged."""
@@ -158,7 +162,7 @@ class LostFootholdReflex:
                 continue
             if self._lost_since[leg] is None:
                 self._lost_since[leg] = t
-            self._press(leg, legs, dt, tipping)
+            self._press(leg, legs, dt, tipping, reach_below)
         if up is not None:
             self._height = np.where(legs.stance, legs.feet @ up, np.nan)
         for leg in self.lost(t):
