@@ -288,12 +288,14 @@ class FreeGaitController:
         )
         if righting and not was_righting:
             self._event(-1, "righting")
+        # While righting, feet that hang may reach below their workspace floors.
+        reach_below = REACH_BELOW_M if righting else 0.0
         self._lost.update(
             t, dt, legs, contact, self._restep, self._abort,
             lambda leg: self._sensed_margin(_without(legs.stance, leg), com, gravity)
             >= self.config.min_margin,
             gravity=gravity,
-            reach_below=REACH_BELOW_M if righting else 0.0,
+            reach_below=reach_below,
         )
         attitude = np.array([sensors.roll, sensors.pitch])
         tilt = self._body.commanded_tilt
@@ -315,7 +317,7 @@ class FreeGaitController:
             t, dt, moving=plan.moving, stepping=bool(legs.swings),
             progressing=body.progressing, blocked=body.blocked, touched=touched,
         )
-        self._move_body(body.transform, sensors.yaw_rate, dt, righting)
+        self._move_body(body.transform, sensors.yaw_rate, dt, reach_below)
         self._recover(t, plan)
         if self._deadlock.escapes != escapes:
             self._event(-1, "escape")
@@ -611,7 +613,7 @@ class FreeGaitController:
             self._deadlock.escape(t)
 
     def _move_body(
-        self, transform: Array, yaw_rate: float | None, dt: float, righting: bool = False
+        self, transform: Array, yaw_rate: float | None, dt: float, reach_below: float = 0.0
     ) -> None:
         legs = self._legs
         legs.feet[legs.stance] = transform_points(transform, legs.feet[legs.stance])
@@ -619,13 +621,13 @@ class FreeGaitController:
         if rolled is not None:
             legs.feet[legs.stance] += rolled[legs.stance]
         # Supporting feet that do not bear were free of the workspace's floor and ceiling in
-        # the body step (BodyMotion): they are held inside them here, sliding along z.
+        # the body step (BodyMotion): they are held inside them here (down to ``reach_below``
+        # [m] under the floor), sliding along z.
         loose = legs.stance & ~legs.bearing
         if loose.any():
             z = legs.feet[loose, 2]
-            below = REACH_BELOW_M if righting else 0.0
             legs.feet[loose, 2] = np.clip(
-                z, self._limits.bottom_z[loose] - below, self._limits.top_z[loose]
+                z, self._limits.bottom_z[loose] - reach_below, self._limits.top_z[loose]
             )
         measured = yaw_rate * dt if self.config.use_gyro and yaw_rate is not None else None
         self._odometry.move(transform, measured)

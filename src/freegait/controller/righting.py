@@ -75,18 +75,14 @@ class Righting:
         self._exit = exit_tilt
         self._delay = delay
         self._limit = limit
-        self._over = 0.0
-        self._age = 0.0
-        self._rest = 0.0
-        self.active = False
-        self.count = 0
+        self.reset()
 
     @property
     def enabled(self) -> bool:
         return self._enter > 0.0
 
     def reset(self) -> None:
-        self._over = self._age = self._rest = 0.0
+        self._over = self._age = self._rest = 0.0  # [s]
         self.active = False
         self.count = 0
 
