@@ -86,3 +86,42 @@ def test_catch_reflex_lowers_swinging_feet_when_the_body_tips():
 def action_contact(ctl):
     """Contact as a simulator would report it: the supporting feet touch the ground."""
     return np.array([p == "support" for p in ctl.stats.phases])
+
+
+def test_a_lost_foothold_waiting_for_the_margin_sways_the_body_over_the_felt_feet():
+    # Only legs 0, 1 and 3 sense the ground, and the line from foot 0 to foot 3 passes
+    # through the centre of mass: their margin is about zero. Legs 2, 4 and 5 lose their
+    # footholds; the first (2) may re-step only once the felt feet hold the body with
+    # min_margin, so the body sways over them until they do.
+    from freegait.stability import static_margin
+
+    cfg = ControllerConfig()
+    ctl = FreeGaitController(ROBOT, cfg)
+    feet = ROBOT.references_in_body.copy()
+    ctl.reset(sensors(0.0, feet, [True] * 6))
+    stop = DrivingCommand.stop()
+    felt = np.array([True, True, False, True, False, False])
+    down = np.array([0.0, 0.0, -1.0])
+    margins, phases = [], []
+    for k in range(1, 200):
+        com = ctl._com()  # the controller's own centre of mass, in the body frame
+        margins.append(static_margin(com, feet[felt], down))
+        contact = felt & action_stance(ctl)
+        action = ctl.step(Observation(sensors(0.01 * k, feet, contact), stop))
+        feet = action.feet_in_body
+        phases.append(ctl.stats.phases)
+        if ctl.stats.resteps:
+            break
+    assert margins[0] < cfg.min_margin / 2
+    # Leg 2 re-stepped (and leg 4 with it: with 2 lifted its support still holds), and
+    # the felt feet stand.
+    assert phases[-1][2] != "support"
+    assert all(phases[-1][i] == "support" for i in np.flatnonzero(felt))
+    # The sway raised the felt feet's margin to min_margin when the re-step came (pressing
+    # the unfelt feet down moves the centre of mass by a fraction of a millimetre first).
+    assert min(margins) > -1e-3
+    assert margins[-1] >= cfg.min_margin - 1e-3
+
+
+def action_stance(ctl):
+    return np.array([p == "support" for p in ctl.stats.phases])

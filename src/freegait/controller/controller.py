@@ -309,7 +309,7 @@ class FreeGaitController:
         body_plan = replace(plan, rate=plan.rate * share) if share < 1.0 and plan.moving else plan
         body = self._body.step(
             dt, legs, body_plan, self._odometry, gravity=gravity, com=com,
-            escaping=self._deadlock.escaping, unloading=self._step_rule.unloading,
+            escaping=self._deadlock.escaping, unloading=self._unloading(),
             sway=None if righting else self._crawl_sway(dt), level=righting,
         )
         escapes = self._deadlock.escapes
@@ -423,6 +423,13 @@ class FreeGaitController:
         known to bear around the centre of mass."""
         legs = self._legs
         return static_margin(com, legs.feet[support & legs.sensed], gravity)
+
+    def _unloading(self) -> int | None:
+        """The leg the body sways off: a lost foothold waiting to be re-stepped outranks
+        the step rule's blocked turn."""
+        if self._lost.waiting is not None and not self._legs.swings:
+            return self._lost.waiting
+        return self._step_rule.unloading
 
     def _lift(self, leg: int) -> None:
         """Start a swing of ``leg`` toward its intended AEP."""

@@ -48,7 +48,9 @@ class LostFootholdReflex:
     neighbours support and the feet known to bear hold the body without it. A lost
     foothold outranks a neighbour's failing swing (refused twice, or in the air for two
     nominal swings): that swing is aborted to its lift-off point so that the lost leg's
-    turn comes.
+    turn comes. A lost leg whose re-step waits only for the margin is ``waiting``: the body
+    sways over the feet known to bear for it, as for a blocked lift (BodyMotion), instead
+    of for a neighbour's turn, whose sway can hold the body at the edge of that support.
 
     A foot can also lose its foothold with its sensor on: landed on a hole's rim, it slides
     in along the wall, touching it. Feet that stand on the ground keep their heights along
@@ -59,6 +61,7 @@ class LostFootholdReflex:
 
     Attributes:
         resteps: re-steps since reset.
+        waiting: the lost leg whose re-step waits for the static margin, if any.
     """
 
     def __init__(
@@ -75,6 +78,7 @@ class LostFootholdReflex:
         self._sunk = np.zeros(len(neighbours))
         self.sinking = np.zeros(len(neighbours), dtype=bool)
         self.resteps = 0
+        self.waiting: int | None = None
 
     def reset(self) -> None:
         self._lost_since = [None] * len(self._neighbours)
@@ -83,6 +87,7 @@ class LostFootholdReflex:
         self._sunk[:] = 0.0
         self.sinking[:] = False
         self.resteps = 0
+        self.waiting = None
 
     def _judge_sinking(self, legs: Legs, contact: NDArray[np.bool_], up: Array) -> None:
         """Accumulate each supporting foot's height change since last tick against the
@@ -165,11 +170,14 @@ class LostFootholdReflex:
             self._press(leg, legs, dt, tipping, reach_below)
         if up is not None:
             self._height = np.where(legs.stance, legs.feet @ up, np.nan)
+        self.waiting = None
         for leg in self.lost(t):
             if not legs.stance[leg] or legs.stance.sum() <= MIN_SUPPORT:
                 continue
             if legs.stance[self._neighbours[leg]].all():
                 if not stable_without(leg):
+                    if self.waiting is None:
+                        self.waiting = leg
                     continue
                 lift(leg)
                 self.resteps += 1
