@@ -55,19 +55,20 @@ def test_lags_a_settle_apart_are_a_tie_taken_in_ring_order():
     assert lifted[0] == 3
 
 
-def test_a_searching_neighbour_does_not_hold_its_neighbours():
-    # Leg 5 is in the air, searching among holes; legs 0 and 4 beside it lag most.
+def test_a_released_neighbour_does_not_hold_its_neighbours():
+    # Leg 5 does not hold its neighbours (it rests after an aborted search); legs 0 and 4
+    # beside it lag most.
     lags = np.array([0.05, 0.01, -0.02, 0.01, 0.04, 0.0])
     stance = np.ones(6, dtype=bool)
     stance[5] = False
     held = neighbour_winners(lags, stance, NB)
-    assert not held[0] and not held[4]  # a plain swing holds them (the paper's rule)
+    assert not held[0] and not held[4]  # a swing holds them (the paper's rule)
     assert not held[1:4].any()  # and nothing between them is ahead of its neighbours
-    searching = np.zeros(6, dtype=bool)
-    searching[5] = True
-    free = neighbour_winners(lags, stance, NB, searching=searching)
+    released = np.zeros(6, dtype=bool)
+    released[5] = True
+    free = neighbour_winners(lags, stance, NB, released=released)
     assert free.tolist() == [1, 0, 0, 0, 1, 0]
     # Both may lift (they are not each other's neighbours) when stability allows.
-    lifted = choose_lifts(free, lags, stance, lambda s: 0.05, 0.02, NB, searching)
+    lifted = choose_lifts(free, lags, stance, lambda s: 0.05, 0.02, NB, released)
     assert lifted == [0, 4]
     assert choose_lifts(free, lags, stance, lambda s: 0.05, 0.02, NB) == []

@@ -28,13 +28,12 @@ def _lifted(legs: Legs) -> list[int]:
     return rule.decide(0.0, legs, LAGS, worth, stroke=0.08, margin_of=lambda s: 0.05)
 
 
-def test_a_fresh_swing_holds_its_neighbours():
+def test_a_swing_holds_its_neighbours_whether_it_searches_or_not():
+    # Legs 0 and 4 beside the swinging leg 5 lag most; the paper's rule keeps them down
+    # while it is in the air: a fresh swing, one the ground refused, and a re-step alike.
     assert _lifted(_legs_with_swing(retries=0)) == []
-
-
-def test_a_refused_swing_or_a_restep_lets_its_neighbours_step():
-    assert _lifted(_legs_with_swing(retries=1)) == [0, 4]
-    assert _lifted(_legs_with_swing(retries=0, liftoff_bears=False)) == [0, 4]
+    assert _lifted(_legs_with_swing(retries=1)) == []
+    assert _lifted(_legs_with_swing(retries=0, liftoff_bears=False)) == []
 
 
 def test_stability_still_decides():

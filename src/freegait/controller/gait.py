@@ -15,7 +15,7 @@ def neighbour_winners(
     stance: NDArray[np.bool_],
     neighbours: NDArray[np.int64],
     tolerance: float = 0.0,
-    searching: NDArray[np.bool_] | None = None,
+    released: NDArray[np.bool_] | None = None,
 ) -> NDArray[np.bool_]:
     """Supporting legs whose lag exceeds both ring neighbours', both neighbours supporting.
 
@@ -26,19 +26,19 @@ def neighbour_winners(
     lifting together (see docs/controller.md: this is what lets a wave-like gait that
     started from a random stance become a tripod).
 
-    A neighbour in ``searching`` (a swing the ground has refused) does not hold a leg back:
-    it may be in the air for seconds, and the legs beside it must go on stepping (the
-    stability test still decides whether they may).
+    A neighbour in ``released`` (a leg resting on its lift-off point after an aborted search)
+    does not hold a leg back, and counts as supporting with no lag: the legs beside it step
+    on while it rests (the stability test still decides whether they may).
     """
     n = len(lags)
     idx = np.arange(n)
     winners = stance.copy()
-    present = stance if searching is None else stance | searching
+    present = stance if released is None else stance | released
     for k in range(2):
         j = neighbours[:, k]
         ahead = (lags > lags[j] - tolerance) | ((lags == lags[j]) & (idx < j))
-        if searching is not None:
-            ahead |= searching[j]
+        if released is not None:
+            ahead |= released[j]
         winners &= ahead & present[j]
     return winners
 
@@ -54,14 +54,14 @@ def choose_lifts(
     margin_without: Callable[[NDArray[np.bool_]], float],
     required_margin: float,
     neighbours: NDArray[np.int64] | None = None,
-    searching: NDArray[np.bool_] | None = None,
+    released: NDArray[np.bool_] | None = None,
 ) -> list[int]:
     """Among candidate legs, most-lagging first, those whose lift keeps the robot stable.
 
     ``margin_without(support)`` returns the static margin [m] of the robot on the given
     support set; each accepted lift is removed from the support before the next is checked.
-    With ``neighbours``, a leg whose ring neighbour has just been chosen (or swings, unless
-    it is ``searching``) is skipped.
+    With ``neighbours``, a leg whose ring neighbour has just been chosen (or swings, or does
+    not support, unless it is ``released``) is skipped.
     """
     support = stance.copy()
     lifted: list[int] = []
@@ -71,7 +71,7 @@ def choose_lifts(
         np.flatnonzero(candidates), key=lambda k: (-round(float(lags[k]) / LAG_TIE_M), k)
     )
     for i in order:
-        present = support if searching is None else support | searching
+        present = support if released is None else support | released
         if neighbours is not None and not present[neighbours[i]].all():
             continue
         trial = support.copy()

@@ -102,13 +102,11 @@ class FreeStepRule:
         """Legs to lift now, most-lagging first."""
         cfg = self._config
         tolerance = cfg.lag_tolerance * stroke
-        searching = np.zeros(len(lags), dtype=bool)
-        for leg, swing in legs.swings.items():
-            searching[leg] = swing.searching
+        # A resting leg does not hold its neighbours; a searching swing does (the paper's
+        # rule; docs/controller.md, "A searching neighbour holds").
         resting = self.resting(t) & legs.stance
-        searching |= resting
         allowed = neighbour_winners(
-            lags, legs.stance, self._neighbours, tolerance, searching
+            lags, legs.stance, self._neighbours, tolerance, resting
         ) & worth & ~resting
         ready = np.zeros_like(allowed)
         for i in range(len(allowed)):
@@ -132,7 +130,7 @@ class FreeStepRule:
             return []
         lifted = choose_lifts(
             ready, lags, legs.stance, margin_of, cfg.stability_margin, self._neighbours,
-            searching,
+            resting,
         )
         blocked = [i for i in np.flatnonzero(ready) if i not in lifted]
         if not blocked or legs.swings or lifted:
