@@ -24,9 +24,15 @@ from concurrent.futures import ProcessPoolExecutor
 from functools import partial
 from typing import Any
 
-from cli_args import at_least, controller_setting, density, non_negative, positive
+from cli_args import (
+    at_least,
+    check_controller,
+    controller_setting,
+    density,
+    non_negative,
+    positive,
+)
 
-from freegait.errors import FreegaitError
 from freegait.run import run_episode
 from freegait.scenario import scenario_from_dict
 from freegait.sim.seen_footholds import seeing
@@ -110,10 +116,7 @@ def main() -> None:
     cells = [(d, c) for d in args.densities for c in names]
     jobs = [(args.sim, d, s, c, args.duration, settings)
             for d, c in cells for s in range(args.seeds)]
-    try:  # a bad --set is one line and exit 2, before any run
-        scenario_from_dict(scenario_dict(*jobs[0]))
-    except FreegaitError as exc:
-        parser().exit(2, f"hole_stance.py: error: argument --set: {exc}\n")
+    check_controller(parser(), settings)  # a bad --set: one line and exit 2, before any run
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(partial(_episode, margin=args.seen_footholds), jobs))
     seen = ("blind" if args.seen_footholds is None
