@@ -106,7 +106,7 @@ def test_a_lost_foothold_waiting_for_the_margin_sways_the_body_over_the_felt_fee
     for k in range(1, 200):
         com = ctl._com()  # the controller's own centre of mass, in the body frame
         margins.append(static_margin(com, feet[felt], down))
-        contact = felt & action_stance(ctl)
+        contact = felt & action_contact(ctl)
         action = ctl.step(Observation(sensors(0.01 * k, feet, contact), stop))
         feet = action.feet_in_body
         phases.append(ctl.stats.phases)
@@ -121,7 +121,3 @@ def test_a_lost_foothold_waiting_for_the_margin_sways_the_body_over_the_felt_fee
     # the unfelt feet down moves the centre of mass by a fraction of a millimetre first).
     assert min(margins) > -1e-3
     assert margins[-1] >= cfg.min_margin - 1e-3
-
-
-def action_stance(ctl):
-    return np.array([p == "support" for p in ctl.stats.phases])
