@@ -56,19 +56,19 @@ def test_lags_a_settle_apart_are_a_tie_taken_in_ring_order():
 
 
 def test_a_released_neighbour_does_not_hold_its_neighbours():
-    # Leg 5 does not hold its neighbours (it rests after an aborted search); legs 0 and 4
-    # beside it lag most.
-    lags = np.array([0.05, 0.01, -0.02, 0.01, 0.04, 0.0])
+    # Leg 5 lags most but rests after an aborted search (it supports and may not lift);
+    # legs 0 and 4 beside it lag next.
+    lags = np.array([0.05, 0.01, -0.02, 0.01, 0.04, 0.06])
     stance = np.ones(6, dtype=bool)
-    stance[5] = False
     held = neighbour_winners(lags, stance, NB)
-    assert not held[0] and not held[4]  # a swing holds them (the paper's rule)
-    assert not held[1:4].any()  # and nothing between them is ahead of its neighbours
+    assert not held[0] and not held[4]  # leg 5 holds them (the paper's rule)
     released = np.zeros(6, dtype=bool)
     released[5] = True
-    free = neighbour_winners(lags, stance, NB, released=released)
+    free = neighbour_winners(lags, stance, NB, released=released) & ~released
     assert free.tolist() == [1, 0, 0, 0, 1, 0]
     # Both may lift (they are not each other's neighbours) when stability allows.
-    lifted = choose_lifts(free, lags, stance, lambda s: 0.05, 0.02, NB, released)
-    assert lifted == [0, 4]
-    assert choose_lifts(free, lags, stance, lambda s: 0.05, 0.02, NB) == []
+    assert choose_lifts(free, lags, stance, lambda s: 0.05, 0.02, NB) == [0, 4]
+    # While leg 5 swings instead, the neighbour test keeps them down.
+    swinging = stance.copy()
+    swinging[5] = False
+    assert choose_lifts(free, lags, swinging, lambda s: 0.05, 0.02, NB) == []

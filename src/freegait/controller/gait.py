@@ -54,14 +54,13 @@ def choose_lifts(
     margin_without: Callable[[NDArray[np.bool_]], float],
     required_margin: float,
     neighbours: NDArray[np.int64] | None = None,
-    released: NDArray[np.bool_] | None = None,
 ) -> list[int]:
     """Among candidate legs, most-lagging first, those whose lift keeps the robot stable.
 
     ``margin_without(support)`` returns the static margin [m] of the robot on the given
     support set; each accepted lift is removed from the support before the next is checked.
-    With ``neighbours``, a leg whose ring neighbour has just been chosen (or swings, or does
-    not support, unless it is ``released``) is skipped.
+    With ``neighbours``, a leg whose ring neighbour has just been chosen (or swings) is
+    skipped.
     """
     support = stance.copy()
     lifted: list[int] = []
@@ -71,8 +70,7 @@ def choose_lifts(
         np.flatnonzero(candidates), key=lambda k: (-round(float(lags[k]) / LAG_TIE_M), k)
     )
     for i in order:
-        present = support if released is None else support | released
-        if neighbours is not None and not present[neighbours[i]].all():
+        if neighbours is not None and not support[neighbours[i]].all():
             continue
         trial = support.copy()
         trial[i] = False

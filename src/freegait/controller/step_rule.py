@@ -129,8 +129,7 @@ class FreeStepRule:
             self.unloading = None
             return []
         lifted = choose_lifts(
-            ready, lags, legs.stance, margin_of, cfg.stability_margin, self._neighbours,
-            resting,
+            ready, lags, legs.stance, margin_of, cfg.stability_margin, self._neighbours
         )
         blocked = [i for i in np.flatnonzero(ready) if i not in lifted]
         if not blocked or legs.swings or lifted:
