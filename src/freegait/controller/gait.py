@@ -26,20 +26,19 @@ def neighbour_winners(
     lifting together (see docs/controller.md: this is what lets a wave-like gait that
     started from a random stance become a tripod).
 
-    A neighbour in ``released`` (a leg resting on its lift-off point after an aborted search)
-    does not hold a leg back, and counts as supporting with no lag: the legs beside it step
-    on while it rests (the stability test still decides whether they may).
+    A neighbour in ``released`` (a supporting leg resting on its lift-off point after an
+    aborted search) does not hold a leg back, whatever its lag: the legs beside it step on
+    while it rests (the stability test still decides whether they may).
     """
     n = len(lags)
     idx = np.arange(n)
     winners = stance.copy()
-    present = stance if released is None else stance | released
     for k in range(2):
         j = neighbours[:, k]
         ahead = (lags > lags[j] - tolerance) | ((lags == lags[j]) & (idx < j))
         if released is not None:
             ahead |= released[j]
-        winners &= ahead & present[j]
+        winners &= ahead & stance[j]
     return winners
 
 
