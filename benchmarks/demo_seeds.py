@@ -23,7 +23,7 @@ from dataclasses import replace
 from functools import partial
 from typing import Any
 
-from cli_args import check_controller, controller_setting, non_negative
+from cli_args import check_controller, controller_setting, non_negative, seed_list
 
 from freegait.run import run_episode
 from freegait.scenario import demo_scenario_text, load_scenario
@@ -42,11 +42,6 @@ def _episode(job: tuple[str, int], margin: float | None = None,
     return run_episode(scenario, progress=False, setup=setup).metrics
 
 
-def _seeds(text: str) -> list[int]:
-    first, _, last = text.partition("-")
-    return list(range(int(first), int(last or first) + 1))
-
-
 def _row(seed: int, mujoco: dict[str, Any], kinematic: dict[str, Any], least: float) -> str:
     ratios = [
         m["achieved_progress_m"] / max(k["achieved_progress_m"], 1e-9)
@@ -61,7 +56,8 @@ def _row(seed: int, mujoco: dict[str, Any], kinematic: dict[str, Any], least: fl
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", default="1-20", help="a seed or a range, e.g. 1-20")
+    parser.add_argument("--seeds", type=seed_list, default="1-20",
+                        help="seeds and ranges, e.g. 1-20 or 12,55,60-62")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--ratio", type=float, default=0.6)
     parser.add_argument("--seen-footholds", type=non_negative, default=None, metavar="MARGIN",
@@ -71,7 +67,7 @@ def main() -> None:
                         "(repeatable)")
     args = parser.parse_args()
     check_controller(parser, dict(args.set))
-    seeds = _seeds(args.seeds)
+    seeds = args.seeds
     jobs = [(sim, seed) for seed in seeds for sim in ("kinematic", "mujoco")]
     run = partial(_episode, margin=args.seen_footholds, controller=dict(args.set))
     with ProcessPoolExecutor(args.workers) as pool:

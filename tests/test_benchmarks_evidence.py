@@ -35,6 +35,7 @@ storm = _load("storm")
 stances = _load("random_stances")
 holes = _load("hole_stance")
 demo_seeds = _load("demo_seeds")
+cli_args = _load("cli_args")
 
 
 @pytest.mark.parametrize(("script", "args", "field"), [
@@ -221,3 +222,22 @@ def test_hole_stance_summary_counts_and_means() -> None:
     assert got["hole_stance_failed_s"] == pytest.approx(6.0)
     assert (got["held_ok"], got["held_failed"]) == (1, 1)
     assert holes.summary([run(1, False, 0.0, 0.0)])["hole_stance_ok_s"] is None
+
+
+def test_demo_seeds_reads_ranges_and_comma_lists() -> None:
+    assert cli_args.seed_list("3") == [3]
+    assert cli_args.seed_list("1-4") == [1, 2, 3, 4]
+    assert cli_args.seed_list("12, 55,60-62") == [12, 55, 60, 61, 62]
+
+
+@pytest.mark.parametrize("text", ["x", "5-2", "1,,3", "-4"])
+def test_demo_seeds_bad_seed_list_is_one_line_exit_2_before_any_run(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, text: str,
+) -> None:
+    monkeypatch.setattr(sys, "argv", ["script.py", "--seeds", text])
+    monkeypatch.setattr(demo_seeds, "ProcessPoolExecutor", None)  # no run may start
+    with pytest.raises(SystemExit) as exc:
+        demo_seeds.main()
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "--seeds" in err and "such as 1-20" in err
