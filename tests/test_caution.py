@@ -115,4 +115,6 @@ def test_the_body_slows_after_a_refusal() -> None:
     assert max(plain[first + 1:]) > 0.6 * rate  # without caution the body goes on at speed
     # One refusal or more: at most half the rate, until the count decays.
     assert max(careful[first + 1:first + 50]) <= 0.5 * rate + 1e-9
-    assert sum(careful) < sum(plain)
+    # and it covers less ground meanwhile (over the whole run both end at the workspaces'
+    # walls, after searches that differ in timing, so the totals say nothing).
+    assert sum(careful[first + 1:first + 50]) < sum(plain[first + 1:first + 50])

@@ -89,6 +89,9 @@ class ControllerConfig:
             hole sooner (0, the default: every attempt goes down to the bottom; see
             docs/controller.md for why it is off). The first attempt of a swing always goes
             down to the bottom, so a step down is still found.
+        climb_speed_factor: a retry climbs out of a hole at this multiple of the swing's
+            lift speed: nothing can be met on the way up, and every probe among holes starts
+            with that climb (1: the lift's own speed; docs/controller.md).
         contact_off_time: a foot's contact counts as lost only once its sensor has been off
             this long [s] (hysteresis against touch-down bounces and flicker).
         progress_window: a deadlock is this long [s] a window with no completed step and
@@ -146,6 +149,7 @@ class ControllerConfig:
     press_depth: float = 0.03
     sink_depth: float = 0.03
     probe_depth: float = 0.0
+    climb_speed_factor: float = 2.0
     hole_memory: int = 32
     catch_time: float = 0.02
     tip_rate: float = 0.3

@@ -153,14 +153,16 @@ class FreeGaitController:
         self._length = robot.characteristic_length
         straight = DrivingCommand()
         nominal = stroke_for(straight, refs, self._ws, self._length, cfg.stroke_fraction)
+        vertical = cfg.step_height / (LIFT_SHARE * cfg.swing_time)
         self._limits = SwingLimits(
             swing_time=cfg.swing_time,
-            vertical_speed=cfg.step_height / (LIFT_SHARE * cfg.swing_time),
+            vertical_speed=vertical,
             horizontal_speed=nominal / (TRANSFER_SHARE * cfg.swing_time),
             bottom_z=self._ws.centre[:, 2] - self._ws.z_below + BOTTOM_MARGIN_M,
             top_z=self._ws.centre[:, 2] + self._ws.z_above - TOP_MARGIN_M,
             reference_z=refs[:, 2],
             probe_depth=cfg.probe_depth,
+            climb_speed=cfg.climb_speed_factor * vertical,
         )
         self._odometry = Odometry()
         self._footholds = FootholdSearch(cfg, refs, self._ws, self._limits.top_z, self._odometry)

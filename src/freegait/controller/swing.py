@@ -181,6 +181,9 @@ class SwingLimits:
         reference_z: (n,) reference foot heights [m] (body frame).
         probe_depth: how far [m] a retry goes below the ground its foot left (or its
             reference height, if lower) before it is refused; 0: down to the bottom.
+        climb_speed: vertical speed [m/s] of a retry's climb out of a hole (``None``:
+            ``vertical_speed``). Nothing can be met on the way up, so it may be faster than
+            a lowering foot, which must touch the ground softly.
     """
 
     swing_time: float
@@ -190,6 +193,7 @@ class SwingLimits:
     top_z: Array
     reference_z: Array
     probe_depth: float = 0.0
+    climb_speed: float | None = None
 
     @cached_property
     def bottom_z_list(self) -> list[float]:
@@ -239,7 +243,10 @@ def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
     fx, fy, fz = foot.tolist()
     bottom = limits.floor_z(swing, leg)
     if swing.phase is SwingPhase.LIFT:
-        fz = min(fz + limits.vertical_speed * dt, swing.apex_z)
+        up = limits.vertical_speed
+        if swing.retrying and limits.climb_speed is not None:
+            up = limits.climb_speed
+        fz = min(fz + up * dt, swing.apex_z)
         if fz >= swing.apex_z - 1e-9:
             swing.set_phase(SwingPhase.TRANSFER)
     at_bottom = swing.phase is SwingPhase.LOWER and fz <= bottom + 1e-9
