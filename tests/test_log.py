@@ -104,7 +104,7 @@ def test_optional_fields_on_some_ticks_only_are_refused() -> None:
 
 def test_event_kinds_cover_what_a_debugger_needs() -> None:
     assert set(EVENT_KINDS) == {"lift", "touchdown", "return", "refusal", "catch", "abort",
-                                "escape", "restep", "deadlock", "righting"}
+                                "escape", "restep", "deadlock", "righting", "reach"}
 
 
 def _row(n: int = 6, t: float = 0.0) -> dict[str, Any]:
@@ -139,3 +139,10 @@ def test_recorder_refuses_a_tick_of_another_shape_and_keeps_nothing_of_it() -> N
     recorder.record(**_row(t=1.0))
     log = recorder.build({})
     assert log.time.tolist() == [0.0, 1.0] and log.body_xyz.shape == (2, 3)
+
+
+def test_the_log_format_page_names_every_event_kind() -> None:
+    page = (Path(__file__).resolve().parent.parent / "docs" / "scenarios.md").read_text()
+    section = page[page.index("`events` is a structured array"):]
+    section = section[: section.index("events_of")]
+    assert [k for k in EVENT_KINDS if f"`{k}`" not in section] == []

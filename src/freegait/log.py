@@ -60,7 +60,7 @@ PHASE_CODES = {"support": 0, "lift": 1, "transfer": 2, "lower": 3}
 #: Kinds of logged events.
 EVENT_KINDS = (
     "lift", "touchdown", "return", "refusal", "catch", "abort", "escape", "restep", "deadlock",
-    "righting",
+    "righting", "reach",
 )
 #: The dtype of the ``events`` array.
 EVENT_DTYPE = np.dtype([("time", np.float64), ("leg", np.int16), ("kind", "U9")])

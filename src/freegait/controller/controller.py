@@ -45,7 +45,14 @@ from freegait.controller.righting import REACH_BELOW_M, Righting, tilt_of
 from freegait.controller.rolling import SoleRolling
 from freegait.controller.sensing import ContactFilter
 from freegait.controller.step_rule import FreeStepRule, lags_and_distances, step_threshold
-from freegait.controller.swing import Swing, SwingLimits, SwingPhase, advance, climb_z
+from freegait.controller.swing import (
+    Swing,
+    SwingLimits,
+    SwingPhase,
+    above_ground,
+    advance,
+    climb_z,
+)
 from freegait.geometry import rot_x, rot_y, transform_points
 from freegait.interface import Action, Observation, Sensors
 from freegait.robot.model import RobotModel
@@ -59,6 +66,8 @@ TRANSFER_SHARE = 0.8
 #: Margins [m] that keep swing heights strictly inside the workspace's bottom and top.
 BOTTOM_MARGIN_M = 1e-4
 TOP_MARGIN_M = 1e-3
+#: A probe that ends this far [m] above every foot that senses the ground is in the air.
+AIR_CLEARANCE_M = 0.01
 _DOWN = np.array([0.0, 0.0, -1.0])
 
 
@@ -103,7 +112,9 @@ class ControllerEvent:
         leg: leg index (-1: the whole robot).
         kind: ``"lift"``, ``"touchdown"``, ``"return"`` (an aborted swing landed back),
             ``"refusal"``, ``"catch"``, ``"abort"``, ``"restep"``, ``"deadlock"``, ``"escape"``,
-            ``"righting"`` (the body is levelled before walking on; controller/righting.py).
+            ``"righting"`` (the body is levelled before walking on; controller/righting.py),
+            ``"reach"`` (a probe ended in the air, above the ground the other feet stand on:
+            the foot waits there instead of being refused).
     """
 
     time: float
@@ -595,6 +606,25 @@ class FreeGaitController:
         points = np.stack([swing.foot[:2], swing.target[:2]])
         return climb_z(points, legs.feet[near], -self._gravity, self.config.step_height)
 
+    def _at_floor(self, leg: int, swing: Swing, sensed_foot: Array) -> None:
+        """A swing stood a whole tick at its floor without contact: the ground refused it,
+        unless the foot is in the air (out of reach, not over a hole), where it waits."""
+        if self._in_air(sensed_foot):
+            if not swing.reaching:
+                swing.reaching = True
+                self._event(leg, "reach")
+            return
+        self._footholds.refuse(leg, swing, sensed_foot, self._clear_z(leg, swing))
+        self._event(leg, "refusal")
+
+    def _in_air(self, foot: Array) -> bool:
+        """A probe that reached its floor at ``foot`` (sensed, body frame [m]) is in the air:
+        above every supporting foot that senses the ground, along gravity, by
+        :data:`AIR_CLEARANCE_M` (the body is tipped away from it; docs/controller.md)."""
+        legs = self._legs
+        up = -self._gravity / np.linalg.norm(self._gravity)
+        return above_ground(foot, legs.feet[legs.stance & legs.sensed], up, AIR_CLEARANCE_M)
+
     def _recover(self, t: float, plan: CommandPlan) -> None:
         """Swings over budget are aborted; a deadlock by progress gets its recovery."""
         legs = self._legs
@@ -647,6 +677,5 @@ class FreeGaitController:
             swing.move_with_body(transform)
             self._footholds.look_again(swing)
             if advance(swing, leg, dt, self._limits):
-                self._footholds.refuse(leg, swing, sensed_feet[leg], self._clear_z(leg, swing))
-                self._event(leg, "refusal")
+                self._at_floor(leg, swing, sensed_feet[leg])
             legs.feet[leg] = swing.foot

@@ -47,6 +47,15 @@ def climb_z(points_xy: Array, ground_feet: Array, up: Array, step_height: float)
     return float(np.max((ground - points_xy @ up[:2]) / up[2]))
 
 
+def above_ground(foot: Array, ground_feet: Array, up: Array, clearance: float) -> bool:
+    """Whether ``foot`` (3,) [m] stands more than ``clearance`` [m] above the highest of
+    ``ground_feet`` (m, 3) [m], heights along ``up`` (the unit vertical in the body frame):
+    a probe that ends there is in the air, not over a hole (``False`` without ground feet)."""
+    if not len(ground_feet):
+        return False
+    return float(foot @ up) > float(np.max(ground_feet @ up)) + clearance
+
+
 class SwingPhase(Enum):
     LIFT = "lift"
     TRANSFER = "transfer"
@@ -95,6 +104,9 @@ class Swing:
         ground_fixed: the candidates are spots on the ground, moved with the body like the
             lift-off point (a crawl plans them against the other feet, controller/crawl.py),
             instead of body-frame targets.
+        reaching: the attempt ended at its floor in the air, above the ground the feet that
+            sense it stand on (the body is tipped away from the foot): it waits there for the
+            ground instead of being refused.
     """
 
     foot: Array
@@ -113,6 +125,7 @@ class Swing:
     aborting: bool = False
     liftoff_bears: bool = True
     ground_fixed: bool = False
+    reaching: bool = False
 
     def set_phase(self, phase: SwingPhase) -> None:
         self.phase = phase
@@ -127,6 +140,7 @@ class Swing:
         self.set_phase(SwingPhase.LIFT)
         self.elapsed = 0.0
         self.retrying = retry
+        self.reaching = False
 
     @property
     def target(self) -> Array:
