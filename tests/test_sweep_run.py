@@ -19,7 +19,7 @@ import pytest
 from freegait import cli
 from freegait.sweep import SweepInterruptedError, engines, load_sweep, run_sweep
 from freegait.sweep.grid import axis_probes, expand
-from freegait.sweep.store import EPISODES_FILE, read_jsonl
+from freegait.sweep.store import EPISODES_FILE, META_FILE, code_hash, read_jsonl
 from freegait.sweep.summary import bootstrap_median, wilson_interval
 from sweep_texts import base
 
@@ -157,6 +157,27 @@ def test_another_sweep_into_the_same_directory_is_refused(
     code = cli.main(["sweep", str(first), "--out", str(other), "--workers", "1", "--quiet"])
     assert code == 2
     assert "not a sweep directory" in capsys.readouterr().err
+
+
+def test_episodes_finished_by_other_code_are_run_again(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    spec = load_sweep(write(tmp_path, "a.toml", SWEEP_40.replace('"range(20)"', "[0, 1]")))
+    out = tmp_path / "o"
+    assert run_sweep(spec, out, workers=1, progress=False).ran == 4
+    meta = json.loads((out / META_FILE).read_text())
+    assert meta["code_hash"] == code_hash() and len(code_hash()) == 64
+    # The same code resumes: nothing to run.
+    assert run_sweep(spec, out, workers=1, progress=False).ran == 0
+    assert "run again" not in capsys.readouterr().err
+    # Episodes another version of the code finished are not passed off as this one's.
+    (out / META_FILE).write_text(json.dumps({**meta, "code_hash": "0" * 64}))
+    first_rows = without_wall_time(out)
+    assert run_sweep(spec, out, workers=1, progress=False).ran == 4
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "4 finished episodes were run by other code" in err[0]
+    assert without_wall_time(out) == first_rows  # the code is in fact the same here
+    assert len(read_jsonl(out / EPISODES_FILE)) == 4
 
 
 def _jsonl_lines(path: Path) -> int:

@@ -2,7 +2,9 @@
 
 Layout of ``DIR``:
 
-- ``sweep.json``: the sweep's identity (``sweep_hash``, name) and format version.
+- ``sweep.json``: the sweep's identity (``sweep_hash``, name), format version, and the
+  hash of the code that ran its episodes (``code_hash``): episodes finished by other code
+  (another version of freegait, or its sources edited) are run again, not resumed.
 - ``sweep.toml``: the sweep file's text as last run.
 - ``episodes.jsonl``: one JSON line per finished episode, appended (flush + fsync) by the
   one process that drives the sweep as each episode ends; the truth the rest is made from.
@@ -17,9 +19,12 @@ from __future__ import annotations
 
 import csv
 import fcntl
+import functools
+import hashlib
 import io
 import json
 import os
+import sys
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
@@ -72,6 +77,20 @@ def read_jsonl(path: Path, *, repair: bool = False) -> dict[str, dict[str, Any]]
             os.fsync(fh.fileno())
     return records
 
+
+
+@functools.cache
+def code_hash() -> str:
+    """SHA-256 over the freegait package's Python sources (paths and contents): the code
+    that runs an episode. A sweep resumes only the episodes that this same code finished."""
+    root = Path(__file__).resolve().parent.parent
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        digest.update(path.relative_to(root).as_posix().encode())
+        digest.update(b"\0")
+        digest.update(path.read_bytes())
+        digest.update(b"\0")
+    return digest.hexdigest()
 
 class SweepStore:
     """One sweep directory. Use as a context manager: it holds the directory's lock."""
@@ -145,6 +164,12 @@ class SweepStore:
                 "to reuse its matching episodes and drop the rest"
             )
         self.records = read_jsonl(self.dir / EPISODES_FILE, repair=True)
+        if self.records and (meta is None or meta.get("code_hash") != code_hash()):
+            print(f"freegait: warning: {self.dir}: its {len(self.records)} finished episodes "
+                  "were run by other code (another version of freegait, or its sources "
+                  "changed); they are run again", file=sys.stderr)
+            self.records = {}
+            self._rewrite_jsonl()
         if meta is not None and meta.get("sweep_hash") != spec.sweep_hash:
             from freegait.sweep.grid import expand
 
@@ -155,6 +180,7 @@ class SweepStore:
             "format": FORMAT_VERSION,
             "name": spec.name,
             "sweep_hash": spec.sweep_hash,
+            "code_hash": code_hash(),
             "episodes": spec.n_episodes,
             "axes": [a.name for a in spec.axes],
         }
