@@ -39,17 +39,18 @@ def at_least(least: int) -> Callable[[str], int]:
 
 def seed_list(text: str) -> list[int]:
     """Seeds from ``"1-20"``, ``"12"`` or a comma list of both (``"12,55,60-62"``)."""
+    bad = argparse.ArgumentTypeError(
+        f"{text!r}: expected seeds and ranges such as 1-20 or 12,55,60-62"
+    )
     seeds: list[int] = []
     for part in text.split(","):
         first, _, last = part.strip().partition("-")
         try:
             low, high = int(first), int(last or first)
         except ValueError:
-            low, high = 0, -1
+            raise bad from None
         if low < 0 or high < low:
-            raise argparse.ArgumentTypeError(
-                f"{text!r}: expected seeds and ranges such as 1-20 or 12,55,60-62"
-            )
+            raise bad
         seeds += range(low, high + 1)
     return seeds
 

@@ -143,13 +143,22 @@ def test_storm_and_demo_seeds_bad_setting_is_one_line_exit_2_before_any_run(
     capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
     module: ModuleType, setting: str, field: str,
 ) -> None:
-    monkeypatch.setattr(sys, "argv", ["script.py", "--set", setting])
+    err = _refused_before_any_run(capsys, monkeypatch, module, ["--set", setting])
+    assert err.count("\n") == 1 and "--set" in err and field in err
+
+
+def _refused_before_any_run(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+    module: ModuleType, args: list[str],
+) -> str:
+    """Run ``module.main()`` with ``args``, which it must refuse with exit code 2 before
+    starting any episode; its stderr."""
+    monkeypatch.setattr(sys, "argv", ["script.py", *args])
     monkeypatch.setattr(module, "ProcessPoolExecutor", None)  # no run may start
     with pytest.raises(SystemExit) as exc:
         module.main()
     assert exc.value.code == 2
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "--set" in err and field in err
+    return capsys.readouterr().err
 
 
 def test_ratio_summary_counts_short_segments_and_skips_none() -> None:
@@ -234,10 +243,5 @@ def test_demo_seeds_reads_ranges_and_comma_lists() -> None:
 def test_demo_seeds_bad_seed_list_is_one_line_exit_2_before_any_run(
     capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, text: str,
 ) -> None:
-    monkeypatch.setattr(sys, "argv", ["script.py", "--seeds", text])
-    monkeypatch.setattr(demo_seeds, "ProcessPoolExecutor", None)  # no run may start
-    with pytest.raises(SystemExit) as exc:
-        demo_seeds.main()
-    assert exc.value.code == 2
-    err = capsys.readouterr().err
+    err = _refused_before_any_run(capsys, monkeypatch, demo_seeds, ["--seeds", text])
     assert "--seeds" in err and "such as 1-20" in err

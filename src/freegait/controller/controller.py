@@ -622,8 +622,8 @@ class FreeGaitController:
         above every supporting foot that senses the ground, along gravity, by
         :data:`AIR_CLEARANCE_M` (the body is tipped away from it; docs/controller.md)."""
         legs = self._legs
-        up = -self._gravity / np.linalg.norm(self._gravity)
-        return above_ground(foot, legs.feet[legs.stance & legs.sensed], up, AIR_CLEARANCE_M)
+        felt = legs.feet[legs.stance & legs.sensed]
+        return above_ground(foot, felt, -self._gravity, AIR_CLEARANCE_M)
 
     def _recover(self, t: float, plan: CommandPlan) -> None:
         """Swings over budget are aborted; a deadlock by progress gets its recovery."""
