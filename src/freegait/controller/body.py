@@ -27,7 +27,7 @@ from freegait.controller.config import ControllerConfig
 from freegait.controller.legs import Legs
 from freegait.controller.odometry import Odometry
 from freegait.controller.plan import CommandPlan
-from freegait.controller.righting import levelling_rotation
+from freegait.controller.righting import levelling_rotation, tilt_of
 from freegait.geometry import planar_exp, rot_x, rot_y, rot_z, transform_points
 from freegait.robot.workspace import CylinderWorkspaces
 from freegait.stability import static_margin
@@ -45,6 +45,9 @@ DEVIATION_DEADBAND_M = 1e-6
 HEADING_DEADBAND_RAD = 1e-4
 #: The return to the path runs at this share of the speed (and yaw-rate) limit.
 PATH_RETURN_SHARE = 0.5
+#: A body tilted more than this [rad] from level (IMU) may level about its feet when the
+#: attitude step about its origin would push a foot out of its workspace.
+PIVOT_TILT_RAD = 0.06
 #: Fewest supporting feet for the body to move.
 MIN_SUPPORT = 3
 
@@ -131,9 +134,16 @@ def _rot_z(angle: float) -> Array:
 
 
 def compose(
-    dz: float, posture_rot: Array, planar_rot: Array, planar_shift: Array, scale: float
+    dz: float,
+    posture_rot: Array,
+    planar_rot: Array,
+    planar_shift: Array,
+    scale: float,
+    pivot_shift: Array | None = None,
 ) -> Array:
-    """Eq. 6: ``Tz(z) M(gamma) Ry(theta) Rx(psi)`` with the planar part scaled."""
+    """Eq. 6: ``Tz(z) M(gamma) Ry(theta) Rx(psi)`` with the planar part scaled;
+    ``pivot_shift`` [m] (:func:`pivot_shift`) turns the attitude step about a point of the
+    feet instead of the body's origin."""
     if scale != 1.0:
         angle = scale * np.arctan2(planar_rot[1, 0], planar_rot[0, 0])
         planar_rot, planar_shift = rot_z(angle), scale * planar_shift
@@ -142,8 +152,17 @@ def compose(
     t[0, 3] = planar_shift[0] + 0.0
     t[1, 3] = planar_shift[1] + 0.0
     t[2, 3] = planar_shift[2] + dz
+    if pivot_shift is not None:
+        t[:3, 3] += planar_rot @ pivot_shift
     t[3, 3] = 1.0
     return t
+
+
+def pivot_shift(rot: Array, pivot: Array) -> Array:
+    """Shift [m] after the rotation ``rot`` of body-frame points that turns them about
+    ``pivot`` (3,) [m] instead of the origin: ``rot @ pivot + shift == pivot``."""
+    shift: Array = pivot - rot @ pivot
+    return shift
 
 
 class BodyMotion:
@@ -237,7 +256,29 @@ class BodyMotion:
         transform = compose(dz, posture_rot, np.eye(3), np.zeros(3), 1.0)
         if self._feasible(transform, tick):
             return BodyStep(transform, False, blocked)
+        for p_shift in self._pivots(dz, posture_rot, legs, tick):
+            transform = compose(dz, posture_rot, np.eye(3), np.zeros(3), 1.0, p_shift)
+            if self._feasible(transform, tick):
+                return BodyStep(transform, False, blocked)
         return BodyStep(np.eye(4), False, blocked)
+
+    def _pivots(self, dz: float, posture_rot: Array, legs: Legs, tick: _Tick) -> list[Array]:
+        """Pivot shifts (:func:`pivot_shift`) for an attitude step that would push a foot
+        out of its workspace, turning about the bearing feet's centroid, then about each
+        foot it pushes out; none unless the body is tilted beyond :data:`PIVOT_TILT_RAD`
+        and the step levels it (docs/controller.md, "A tilted body levels about its feet")."""
+        gravity = tick.gravity
+        if tilt_of(gravity) < PIVOT_TILT_RAD or (posture_rot @ gravity)[2] >= gravity[2]:
+            return []
+        support = legs.feet[legs.bearing] if legs.bearing.any() else tick.feet
+        pivots = [support.mean(axis=0)]
+        turned = transform_points(compose(dz, posture_rot, np.eye(3), np.zeros(3), 1.0),
+                                  tick.feet)
+        after = _excess(turned, tick.faces, tick.loose)
+        for foot, a, b in zip(tick.feet, after, tick.excess_before, strict=True):
+            if a > 0.0 and a > b + 1e-12:
+                pivots.append(foot)
+        return [pivot_shift(posture_rot, p) for p in pivots]
 
     def _posture(
         self, dt: float, gain: float, support: Array, bearing: NDArray[np.bool_]
