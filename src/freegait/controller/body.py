@@ -107,6 +107,12 @@ def _excess(feet: Array, faces: _Faces, loose: list[bool]) -> list[float]:
     return out
 
 
+def _pushed_out(after: float, before: float) -> bool:
+    """A move leaves a foot outside its workspace by ``after`` [m] (excess), farther out
+    than ``before``: a foot already outside may move, but not farther out."""
+    return after > 0.0 and after > before + 1e-12
+
+
 @dataclass(frozen=True)
 class _Faces:
     """The workspaces of some legs, as plain floats: centres, radii, heights above and
@@ -256,27 +262,27 @@ class BodyMotion:
         transform = compose(dz, posture_rot, np.eye(3), np.zeros(3), 1.0)
         if self._feasible(transform, tick):
             return BodyStep(transform, False, blocked)
-        for p_shift in self._pivots(dz, posture_rot, legs, tick):
+        for p_shift in self._pivots(transform, posture_rot, support, tick):
             transform = compose(dz, posture_rot, np.eye(3), np.zeros(3), 1.0, p_shift)
             if self._feasible(transform, tick):
                 return BodyStep(transform, False, blocked)
         return BodyStep(np.eye(4), False, blocked)
 
-    def _pivots(self, dz: float, posture_rot: Array, legs: Legs, tick: _Tick) -> list[Array]:
-        """Pivot shifts (:func:`pivot_shift`) for an attitude step that would push a foot
-        out of its workspace, turning about the bearing feet's centroid, then about each
-        foot it pushes out; none unless the body is tilted beyond :data:`PIVOT_TILT_RAD`
-        and the step levels it (docs/controller.md, "A tilted body levels about its feet")."""
+    def _pivots(
+        self, posture: Array, posture_rot: Array, support: Array, tick: _Tick
+    ) -> list[Array]:
+        """Pivot shifts (:func:`pivot_shift`) for the refused posture step ``posture`` (its
+        attitude ``posture_rot``), turning about the bearing feet's (``support``) centroid,
+        then about each foot it pushes out; none unless the body is tilted beyond
+        :data:`PIVOT_TILT_RAD` and the step levels it (docs/controller.md, "A tilted body
+        levels about its feet")."""
         gravity = tick.gravity
         if tilt_of(gravity) < PIVOT_TILT_RAD or (posture_rot @ gravity)[2] >= gravity[2]:
             return []
-        support = legs.feet[legs.bearing] if legs.bearing.any() else tick.feet
-        pivots = [support.mean(axis=0)]
-        turned = transform_points(compose(dz, posture_rot, np.eye(3), np.zeros(3), 1.0),
-                                  tick.feet)
-        after = _excess(turned, tick.faces, tick.loose)
+        pivots = [(support if len(support) else tick.feet).mean(axis=0)]
+        after = _excess(transform_points(posture, tick.feet), tick.faces, tick.loose)
         for foot, a, b in zip(tick.feet, after, tick.excess_before, strict=True):
-            if a > 0.0 and a > b + 1e-12:
+            if _pushed_out(a, b):
                 pivots.append(foot)
         return [pivot_shift(posture_rot, p) for p in pivots]
 
@@ -389,12 +395,11 @@ class BodyMotion:
         moved = transform_points(transform, tick.feet)
         after_move = _excess(moved, tick.faces, tick.loose)
         for after, before in zip(after_move, tick.excess_before, strict=True):
-            if after > 0.0 and after > before + 1e-12:
+            if _pushed_out(after, before):
                 return False
         for target, cx, cy, r, before in tick.landings:
             x, y, _ = transform_points(transform, target[None, :])[0].tolist()
-            after = abs(complex(x - cx, y - cy)) - r
-            if after > 0.0 and after > before + 1e-12:
+            if _pushed_out(abs(complex(x - cx, y - cy)) - r, before):
                 return False
         if tick.all_feet is None:
             bearing_feet = moved[tick.bearing]

@@ -78,7 +78,6 @@ def read_jsonl(path: Path, *, repair: bool = False) -> dict[str, dict[str, Any]]
     return records
 
 
-
 @functools.cache
 def code_hash() -> str:
     """SHA-256 over the freegait package's Python sources (paths and contents): the code
@@ -91,6 +90,7 @@ def code_hash() -> str:
         digest.update(path.read_bytes())
         digest.update(b"\0")
     return digest.hexdigest()
+
 
 class SweepStore:
     """One sweep directory. Use as a context manager: it holds the directory's lock."""
