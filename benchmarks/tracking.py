@@ -8,6 +8,10 @@ stall, and whether the run passes (tracking below ``--tracking`` [m] and heading
 ``--heading`` [rad])::
 
     MUJOCO_GL=egl .venv/bin/python benchmarks/tracking.py [--sim mujoco] [--workers 2]
+                                                          [--set KEY=VALUE ...]
+
+``--set`` gives every run a ``[controller]`` setting (for example ``--set speed=0.1``, the
+slow arcs of docs/mujoco.md, "Caution on today's controller, and arcs walked slowly").
 """
 
 from __future__ import annotations
@@ -17,7 +21,7 @@ import math
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
-from cli_args import at_least, positive
+from cli_args import at_least, check_controller, controller_setting, positive
 
 from freegait.run import run_episode
 from freegait.scenario import scenario_from_dict
@@ -35,16 +39,19 @@ def cases() -> list[tuple[float, float]]:
     return [(math.inf, crab) for crab in CRABS] + list(ARCS)
 
 
-def scenario_dict(sim: str, radius: float, crab: float, duration: float) -> dict[str, Any]:
-    """One run's scenario, as parsed TOML: flat ground, reference stance, one command."""
+def scenario_dict(sim: str, radius: float, crab: float, duration: float,
+                  controller: dict[str, Any] | None = None) -> dict[str, Any]:
+    """One run's scenario, as parsed TOML: flat ground, reference stance, one command;
+    ``controller`` is its ``[controller]`` table."""
     return {"duration": duration, "sim": sim, "mujoco": {"region": REGION},
+            "controller": dict(controller or {}),
             "commands": [{"t": 0.0, "radius": radius, "crab": crab}]}
 
 
-def _episode(job: tuple[str, float, float, float]) -> dict[str, Any]:
-    sim, radius, crab, duration = job
-    return run_episode(scenario_from_dict(scenario_dict(sim, radius, crab, duration)),
-                       progress=False).metrics
+def _episode(job: tuple[str, float, float, float, dict[str, Any]]) -> dict[str, Any]:
+    sim, radius, crab, duration, controller = job
+    data = scenario_dict(sim, radius, crab, duration, controller)
+    return run_episode(scenario_from_dict(data), progress=False).metrics
 
 
 def passes(metrics: dict[str, Any], tracking: float, heading: float) -> bool:
@@ -67,22 +74,28 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=at_least(1), default=2)
     p.add_argument("--tracking", type=positive, default=0.03, help="[m] pass below")
     p.add_argument("--heading", type=positive, default=0.05, help="[rad] pass below")
+    p.add_argument("--set", type=controller_setting, action="append", default=[],
+                   metavar="KEY=VALUE", help="a [controller] setting for every run")
     return p
 
 
 def main() -> None:
-    args = parser().parse_args()
-    jobs = [(args.sim, radius, crab, args.duration) for radius, crab in cases()]
+    p = parser()
+    args = p.parse_args()
+    settings = dict(args.set)
+    check_controller(p, settings)
+    jobs = [(args.sim, radius, crab, args.duration, settings) for radius, crab in cases()]
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(_episode, jobs))
     print("| command | crab [rad] | tracking max [mm] | heading max [rad] | mean speed [m/s] |"
           " falls | stalled | passes |")
     print("|---|---|---|---|---|---|---|---|")
     ok = [passes(m, args.tracking, args.heading) for m in results]
-    for (_, radius, crab, _), m, good in zip(jobs, results, ok, strict=True):
+    for (_, radius, crab, _, _), m, good in zip(jobs, results, ok, strict=True):
         print(_row(radius, crab, m, good))
-    print(f"\n{sum(ok)} of {len(ok)} runs pass ({args.sim}, {args.duration:g} s: tracking"
-          f" < {args.tracking * 1e3:g} mm and heading < {args.heading:g} rad)")
+    given = "".join(f", {k} = {v!r}" for k, v in settings.items())
+    print(f"\n{sum(ok)} of {len(ok)} runs pass ({args.sim}, {args.duration:g} s{given}: "
+          f"tracking < {args.tracking * 1e3:g} mm and heading < {args.heading:g} rad)")
 
 
 if __name__ == "__main__":

@@ -128,6 +128,14 @@ def test_storm_scenario_is_rough_ground_with_cells() -> None:
     assert scenario.terrain_params["base"]["amplitude"] == 0.02
 
 
+def test_tracking_controller_settings_reach_the_scenario() -> None:
+    data = tracking.scenario_dict("mujoco", 0.4, 0.5, 10.0, {"speed": 0.1, "foot_radius": 0.0})
+    scenario = scenario_from_dict(data)
+    assert (scenario.controller.speed, scenario.controller.foot_radius) == (0.1, 0.0)
+    default = scenario_from_dict(tracking.scenario_dict("mujoco", 0.4, 0.5, 10.0))
+    assert default.controller.speed > 0.1
+
+
 def test_storm_controller_settings_reach_the_scenario() -> None:
     scenario = scenario_from_dict(storm.scenario_dict("mujoco", 1.0, 3, {"righting_tilt": 0.0}))
     assert scenario.controller.righting_tilt == 0.0
@@ -136,6 +144,7 @@ def test_storm_controller_settings_reach_the_scenario() -> None:
 
 @pytest.mark.parametrize(("module", "setting", "field"), [
     (storm, "bogus=1", "controller.bogus"),
+    (tracking, "foot_radius=-1", "controller.foot_radius"),
     (storm, "righting_tilt=-1", "controller.righting_tilt"),
     (demo_seeds, "speed=0", "controller.speed"),
 ])
