@@ -9,9 +9,12 @@ import numpy as np
 import pytest
 
 from freegait.command import CommandSchedule, DrivingCommand
+from freegait.controller import ControllerConfig
 from freegait.geometry import planar_exp, wrap_angle
 from freegait.log import EpisodeLog
 from freegait.metrics import METRIC_KEYS, compute_metrics, segment_paths
+from freegait.run import run_episode
+from freegait.scenario import load_scenario
 
 DT = 0.01
 L = 0.25  # characteristic length [m] of the synthetic robot
@@ -267,6 +270,22 @@ def test_speed_fraction_uses_stroke_over_swing_time() -> None:
     m = compute_metrics(log, CommandSchedule.constant(DrivingCommand()))
     assert m["tripod_speed_mps"] == pytest.approx(0.2)
     assert m["speed_fraction"] == pytest.approx(0.5)
+    # The swing's duration (with the soft touch-down) is used where the log has it.
+    log.meta |= {"swing_duration": 0.5}
+    m = compute_metrics(log, CommandSchedule.constant(DrivingCommand()))
+    assert m["tripod_speed_mps"] == pytest.approx(0.16)
+    assert m["speed_fraction"] == pytest.approx(0.625)
+
+
+def test_an_episode_records_the_swing_duration_with_the_soft_touch_down() -> None:
+    text = ('duration = 0.5\nsim = "kinematic"\n[terrain]\nkind = "flat"\n'
+            "[controller]\nlanding_band = 0.004\nlanding_speed_factor = 0.5\n"
+            "[[commands]]\nt = 0.0\nradius = inf\n")
+    meta = run_episode(load_scenario(text), progress=False).log.meta
+    cfg = ControllerConfig()
+    lift_speed = cfg.step_height / (0.25 * cfg.swing_time)
+    # 4 mm at half the lift's speed instead of the whole of it.
+    assert meta["swing_duration"] == pytest.approx(cfg.swing_time + 0.004 / lift_speed)
 
 
 def test_without_initial_pose_the_first_tick_starts_the_path() -> None:

@@ -59,20 +59,28 @@ TRACKING = ([f"radius = inf\ncrab = {0.3 * k:.1f}" for k in range(11)]
                "radius = 0.5", "radius = -0.5"])
 
 
+def _tracked(command: str, controller: str = "") -> dict:
+    """10 s on flat ground in MuJoCo under one ``command``: its metrics, after checking
+    that it neither fell, nor stalled, nor left the path by 3 cm."""
+    # 10 s at 0.25 m/s in any direction: the ground must reach 2.5 m every way.
+    text = ('duration = 10.0\nsim = "mujoco"\n[terrain]\nkind = "flat"\n'
+            "[mujoco]\nregion = [-4.5, 4.5, -4.5, 4.5]\n"
+            + (f"[controller]\n{controller}" if controller else "")
+            + f"[[commands]]\nt = 0.0\n{command}\n")
+    m = run_episode(load_scenario(text), progress=False).metrics
+    assert m["falls"] == 0
+    assert not m["stalled"]
+    assert m["tracking_error_max_m"] < 0.03, m["tracking_error_max_m"]
+    return m
+
+
 @pytest.mark.parametrize("command", TRACKING, ids=lambda c: c.replace("\n", " "))
 def test_flat_ground_paths_tracked_within_3_cm(command):
     """The feet's rolling soles taken into account, the body stays on the commanded path:
     tracking error below 3 cm in 10 s, and heading error below 0.05 rad on the crabs and
     the crabbed arcs (docs/mujoco.md, "Path tracking on flat ground"); with sliding soles
     oblique crabs drifted to 34-57 mm."""
-    # 10 s at 0.25 m/s in any direction: the ground must reach 2.5 m every way.
-    text = ('duration = 10.0\nsim = "mujoco"\n[terrain]\nkind = "flat"\n'
-            "[mujoco]\nregion = [-4.5, 4.5, -4.5, 4.5]\n"
-            f"[[commands]]\nt = 0.0\n{command}\n")
-    m = run_episode(load_scenario(text), progress=False).metrics
-    assert m["falls"] == 0
-    assert not m["stalled"]
-    assert m["tracking_error_max_m"] < 0.03, m["tracking_error_max_m"]
+    m = _tracked(command)
     assert m["distance_m"] > 1.2
     if "crab" in command:  # the issue's set; the 0.5 m arcs at full speed reach 0.052 rad
         assert m["heading_error_max_rad"] < 0.05, m["heading_error_max_rad"]
@@ -80,6 +88,18 @@ def test_flat_ground_paths_tracked_within_3_cm(command):
         # 10 s on a 0.5 m circle: well over one radian of turn, to the commanded side.
         sign = 1.0 if "-0.5" not in command else -1.0
         assert sign * m["yaw_change_rad"] > 1.0
+
+
+@pytest.mark.parametrize("radius", [0.4, 1.0])
+def test_crabbed_arcs_walked_slowly_tracked_within_3_cm(radius):
+    """At the demo's 0.1 m/s the crabbed arcs too stay within 3 cm and 0.05 rad: the feet
+    touch down softly, so the body keeps the walk the odometry believes (with a hard
+    landing the 0.4 m arc drifted 28 mm and 0.070 rad; docs/mujoco.md, "A soft
+    touch-down")."""
+    m = _tracked(f"radius = {radius}\ncrab = 0.5", controller="speed = 0.1\n")
+    assert m["heading_error_max_rad"] < 0.05, m["heading_error_max_rad"]
+    # 10 s at 0.1 m/s: most of the metre walked.
+    assert m["distance_m"] > 0.7
 
 
 def test_random_sudden_command_changes_for_a_minute():

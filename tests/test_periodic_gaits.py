@@ -104,8 +104,14 @@ def test_wave_longitudinal_margin_matches_its_closed_form(beta):
     from the reference (docs/controller.md). The speed limit is set below the gait's own
     speed, so that the body moves at that speed throughout, as the closed form assumes.
     """
-    swing_time, pitch = 0.4, 0.12
-    period = swing_time / (1.0 - beta)
+    cfg, pitch = ControllerConfig(), 0.12
+    # The swing's duration: its nominal time and what the soft landing adds, the 5 mm
+    # band above the ground crossed at a quarter of the lift's speed.
+    lift_speed = cfg.step_height / (0.25 * cfg.swing_time)
+    swing = cfg.swing_time + cfg.landing_band * (
+        1.0 / (cfg.landing_speed_factor * lift_speed) - 1.0 / lift_speed
+    )
+    period = swing / (1.0 - beta)
     probe, result = episode(str(RECTANGLE), "wave", COMMANDS["straight"], 1.0)
     stroke = float(result.log.meta["stroke"])
     speed = 0.9 * stroke / (beta * period)

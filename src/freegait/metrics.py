@@ -221,8 +221,10 @@ def longest_swing_s(log: EpisodeLog) -> float:
 
 
 def _tripod_speed(log: EpisodeLog) -> float | None:
-    """Stroke over swing time [m/s], when the log's metadata has both."""
-    stroke, swing_time = log.meta.get("stroke"), log.meta.get("swing_time")
+    """Stroke over the swing's duration [m/s] (its nominal time where an older log has no
+    duration), when the log's metadata has both."""
+    stroke = log.meta.get("stroke")
+    swing_time = log.meta.get("swing_duration", log.meta.get("swing_time"))
     if stroke is None or swing_time is None or float(swing_time) <= 0:
         return None
     return float(stroke) / float(swing_time)
@@ -251,8 +253,9 @@ def compute_metrics(
     Args:
         log: the episode log; ``meta`` must hold ``characteristic_length`` [m], and may hold
             ``control_dt`` [s], ``wall_time_s``, ``speed`` [m/s] (the controller's speed
-            limit), ``stroke`` [m] and ``swing_time`` [s] (for ``tripod_speed_mps``), and
-            the pose after reset (``initial_body_xyz``, ``initial_body_rpy``).
+            limit), ``stroke`` [m] and ``swing_duration`` [s] (or ``swing_time``; for
+            ``tripod_speed_mps``), and the pose after reset (``initial_body_xyz``,
+            ``initial_body_rpy``).
         schedule: the commands the log's ``command_index`` refers to.
         terrain: the terrain, if known; adds ``terrain_kind`` and the supporting feet's
             time in holes (:func:`freegait.footing.hole_stance_metrics`).

@@ -70,7 +70,7 @@ METRIC_HELP = {
     "longest_swing_s": "longest time a leg spent out of support",
     "segments": "per command: progress achieved / asked for",
     "commands": "commands in the scenario",
-    "tripod_speed_mps": "theoretical tripod speed: stroke / swing time",
+    "tripod_speed_mps": "theoretical tripod speed: stroke / swing duration",
     "speed_fraction": "mean speed / tripod speed",
 }
 

@@ -16,6 +16,7 @@ _COUNTS = {"search_rings": 1, "swing_budget_refusals": 1, "catch_budget": 1, "ho
 #: field must be > 0.
 _NON_NEGATIVE = {"duty_delay": "", "min_step": "", "lag_tolerance": "", "contact_off_time": "",
                  "return_rest_time": "", "press_depth": "", "sink_depth": "", "probe_depth": "",
+                 "landing_band": "m",
                  "stability_margin": "m", "foot_radius": "m",
                  "min_margin": "m", "caution_time": "s", "righting_tilt": "rad"}
 #: Fields checked together by :func:`~freegait.controller.periodic.validate_gait`.
@@ -92,6 +93,10 @@ class ControllerConfig:
         climb_speed_factor: a retry climbs out of a hole at this multiple of the swing's
             lift speed: nothing can be met on the way up, and every probe among holes starts
             with that climb (1: the lift's own speed; docs/controller.md).
+        landing_band: a lowering foot less than this height [m] above its target's goes
+            down at ``landing_speed_factor`` times the lift's speed, so it meets the ground
+            softly where it expects it (0: never; docs/controller.md, "A soft touch-down").
+        landing_speed_factor: that share (0, 1] of the lift's speed.
         contact_off_time: a foot's contact counts as lost only once its sensor has been off
             this long [s] (hysteresis against touch-down bounces and flicker).
         progress_window: a deadlock is this long [s] a window with no completed step and
@@ -150,6 +155,8 @@ class ControllerConfig:
     sink_depth: float = 0.03
     probe_depth: float = 0.0
     climb_speed_factor: float = 2.0
+    landing_band: float = 0.005
+    landing_speed_factor: float = 0.25
     hole_memory: int = 32
     catch_time: float = 0.02
     tip_rate: float = 0.3
@@ -206,7 +213,7 @@ def _check_field(name: str, value: object) -> None:
         validation.integer(value, field, lo=_COUNTS[name])
     elif name == "use_gyro":
         validation.boolean(value, field)
-    elif name in ("stroke_fraction", "caution_floor", "caution_start"):
+    elif name in ("stroke_fraction", "caution_floor", "caution_start", "landing_speed_factor"):
         validation.real(value, field, lo=0.0, hi=1.0, lo_open=True)
     elif name in _NON_NEGATIVE:
         validation.real(value, field, lo=0.0, unit=_NON_NEGATIVE[name])

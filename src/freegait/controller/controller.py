@@ -174,6 +174,8 @@ class FreeGaitController:
             reference_z=refs[:, 2],
             probe_depth=cfg.probe_depth,
             climb_speed=cfg.climb_speed_factor * vertical,
+            landing_band=cfg.landing_band,
+            landing_speed=cfg.landing_speed_factor * vertical,
         )
         self._odometry = Odometry()
         self._footholds = FootholdSearch(cfg, refs, self._ws, self._limits.top_z, self._odometry)
@@ -181,7 +183,9 @@ class FreeGaitController:
             FreeStepRule(cfg, robot.neighbours)
             if cfg.gait == "free"
             else PeriodicStepRule(
-                PeriodicGait.build(cfg.gait, robot.n_legs, cfg.duty_factor), cfg.swing_time
+                # A periodic schedule times its lifts by the swings' real duration.
+                PeriodicGait.build(cfg.gait, robot.n_legs, cfg.duty_factor),
+                self._limits.duration,
             )
         )
         self._lost = LostFootholdReflex(cfg, robot.neighbours, self._limits.bottom_z)
@@ -272,6 +276,12 @@ class FreeGaitController:
     @property
     def references_in_body(self) -> Array:
         return self._refs
+
+    @property
+    def swing_duration(self) -> float:
+        """Nominal duration [s] of a swing onto ground where it was expected: the swing time
+        and what the soft touch-down adds."""
+        return self._limits.duration
 
     def use_foothold_classifier(self, classifier: FootholdClassifier | None) -> None:
         """Lend the controller perception: ``classifier`` judges body-frame candidate

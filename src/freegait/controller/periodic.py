@@ -1,7 +1,8 @@
 """Classic fixed-phase gaits (tripod, ripple, wave) as baselines for the free gait.
 
 A periodic gait lifts each leg at a fixed phase of a cycle of period
-``swing_time / (1 - duty_factor)``; everything else (AEPs, foothold search, swing, balance)
+``t_s / (1 - duty_factor)``, ``t_s`` the swing's duration (``SwingLimits.duration``: the
+swing time and the soft touch-down); everything else (AEPs, foothold search, swing, balance)
 is the free-gait controller's, so that only the gait pattern differs. Sides are read from
 the ring order: the first half of the ring is the left side from front to back, the second
 half the right side from back to front (as ``ring_robot`` builds it). Phase tables, their

@@ -2,11 +2,12 @@
 
 A swing has three phases, all in the body frame: LIFT straight up to the apex, TRANSFER
 horizontally to the target above the chosen foothold, LOWER straight down until the foot
-senses contact. A foot that reaches the bottom of its workspace without contact has found
-no support there (a hole, a forbidden cell): it is lifted again and sent to the next
-candidate around the intended AEP (with ``probe_depth`` set, only that far below the
-ground it left). Every swing ends: when its candidates or its budget (time,
-refusals) run out, the foot returns to where it lifted off, the one point known to bear it.
+senses contact (slowly near the height where it expects the ground, so it lands softly). A
+foot that reaches the bottom of its workspace without contact has found no support there
+(a hole, a forbidden cell): it is lifted again and sent to the next candidate around the
+intended AEP (with ``probe_depth`` set, only that far below the ground it left). Every
+swing ends: when its candidates or its budget (time, refusals) run out, the foot returns
+to where it lifted off, the one point known to bear it.
 """
 
 from __future__ import annotations
@@ -198,6 +199,10 @@ class SwingLimits:
         climb_speed: vertical speed [m/s] of a retry's climb out of a hole (``None``:
             ``vertical_speed``). Nothing can be met on the way up, so it may be faster than
             a lowering foot, which must touch the ground softly.
+        landing_band: a lowering foot less than this height [m] above its target's goes
+            down at ``landing_speed``: where the ground is expected, the foot touches it
+            softly; below that height (into a hole, down a step) it hurries on (0: never).
+        landing_speed: lowering speed [m/s] inside ``landing_band``.
     """
 
     swing_time: float
@@ -208,6 +213,8 @@ class SwingLimits:
     reference_z: Array
     probe_depth: float = 0.0
     climb_speed: float | None = None
+    landing_band: float = 0.0
+    landing_speed: float = 0.0
 
     @cached_property
     def bottom_z_list(self) -> list[float]:
@@ -241,6 +248,19 @@ class SwingLimits:
     def lower_start(self) -> float:
         return 0.75 * self.swing_time
 
+    @property
+    def landing_time(self) -> float:
+        """Time [s] the soft landing adds to a swing onto ground at its target's height: the
+        band above that height crossed at ``landing_speed`` instead of ``vertical_speed``."""
+        if self.landing_band <= 0.0 or self.landing_speed <= 0.0:
+            return 0.0
+        return self.landing_band * (1.0 / self.landing_speed - 1.0 / self.vertical_speed)
+
+    @property
+    def duration(self) -> float:
+        """Nominal duration [s] of a swing onto ground at its target's height."""
+        return self.swing_time + self.landing_time
+
 
 def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
     """Move a swing foot by one tick.
@@ -265,7 +285,10 @@ def advance(swing: Swing, leg: int, dt: float, limits: SwingLimits) -> bool:
             swing.set_phase(SwingPhase.TRANSFER)
     at_bottom = swing.phase is SwingPhase.LOWER and fz <= bottom + 1e-9
     if swing.phase is SwingPhase.LOWER:
-        fz = max(fz - limits.vertical_speed * dt, bottom)
+        down = limits.vertical_speed
+        if 0.0 < fz - float(swing.target[2]) < limits.landing_band:
+            down = limits.landing_speed
+        fz = max(fz - down * dt, bottom)
     moves = (
         swing.phase is not SwingPhase.LIFT if swing.retrying else swing.elapsed > limits.xy_start
     )
