@@ -89,6 +89,21 @@ def transform_points(transform: ArrayLike, points: ArrayLike) -> Array:
     return out
 
 
+def fit_planar_rigid(source_xy: ArrayLike, target_xy: ArrayLike) -> tuple[float, Array]:
+    """The planar rigid motion that best maps ``source_xy`` (k, 2) [m] onto ``target_xy``
+    (k, 2) [m] in least squares (k >= 2): its rotation angle [rad] and translation (2,) [m],
+    so that ``target ~ rot(angle) @ source + translation``."""
+    p = np.asarray(source_xy, dtype=float)
+    q = np.asarray(target_xy, dtype=float)
+    pc, qc = p.mean(axis=0), q.mean(axis=0)
+    a, b = p - pc, q - qc
+    angle = math.atan2(float(np.sum(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])),
+                       float(np.sum(a * b)))
+    c, s = math.cos(angle), math.sin(angle)
+    rotation = np.array([[c, -s], [s, c]])
+    return angle, qc - rotation @ pc
+
+
 def _sinc(theta: ArrayLike) -> NDArray[np.float64]:
     """``sin(theta) / theta``, exact at 0."""
     out: NDArray[np.float64] = np.sinc(np.asarray(theta, dtype=float) / np.pi)

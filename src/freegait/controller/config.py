@@ -97,6 +97,10 @@ class ControllerConfig:
             down at ``landing_speed_factor`` times the lift's speed, so it meets the ground
             softly where it expects it (0: never; docs/controller.md, "A soft touch-down").
         landing_speed_factor: that share (0, 1] of the lift's speed.
+        landing_lag: a landing foot's target takes the servos' lag that the supporting feet
+            show (their targets against their encoders, a planar rigid offset), so the body
+            does not fall back by it at every touch-down (off by default; docs/controller.md,
+            "A landing foot joins the lag (an option)").
         contact_off_time: a foot's contact counts as lost only once its sensor has been off
             this long [s] (hysteresis against touch-down bounces and flicker).
         progress_window: a deadlock is this long [s] a window with no completed step and
@@ -157,6 +161,7 @@ class ControllerConfig:
     climb_speed_factor: float = 2.0
     landing_band: float = 0.005
     landing_speed_factor: float = 0.25
+    landing_lag: bool = False
     hole_memory: int = 32
     catch_time: float = 0.02
     tip_rate: float = 0.3
@@ -211,7 +216,7 @@ def _check_field(name: str, value: object) -> None:
         validation.choice(value, field, BALANCE_MODES)
     elif name in _COUNTS:
         validation.integer(value, field, lo=_COUNTS[name])
-    elif name == "use_gyro":
+    elif name in ("use_gyro", "landing_lag"):
         validation.boolean(value, field)
     elif name in ("stroke_fraction", "caution_floor", "caution_start", "landing_speed_factor"):
         validation.real(value, field, lo=0.0, hi=1.0, lo_open=True)

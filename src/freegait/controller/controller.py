@@ -53,7 +53,7 @@ from freegait.controller.swing import (
     advance,
     climb_z,
 )
-from freegait.geometry import rot_x, rot_y, transform_points
+from freegait.geometry import fit_planar_rigid, rot_x, rot_y, transform_points
 from freegait.interface import Action, Observation, Sensors
 from freegait.robot.model import RobotModel
 from freegait.stability import static_margin
@@ -303,7 +303,7 @@ class FreeGaitController:
         gravity = gravity_in_body(sensors.roll, sensors.pitch)
         self._gravity = gravity
         contact = self._contacts.update(t, obs.contact)
-        touched = self._touchdowns(obs)
+        touched = self._touchdowns(obs, contact)
         com = self._com()
         was_righting = self._righting.active
         righting = self._righting.update(
@@ -370,15 +370,19 @@ class FreeGaitController:
             self._footholds.retarget(leg, swing, plan.aep[leg])
         return plan
 
-    def _touchdowns(self, obs: Observation) -> bool:
-        """Swinging feet past their lift that sense contact become supports."""
+    def _touchdowns(self, obs: Observation, contact: NDArray[np.bool_]) -> bool:
+        """Swinging feet past their lift that sense contact become supports, their targets
+        where they stand in the commanded body frame (:meth:`_landing_target`)."""
         legs = self._legs
         touched = False
+        lag: tuple[float, Array] | None = None
         for leg in list(legs.swings):
             swing = legs.swings[leg]
             if swing.phase is SwingPhase.LIFT or not obs.contact[leg]:
                 continue
-            legs.feet[leg] = obs.feet_in_body[leg]
+            if lag is None:
+                lag = self._servo_lag(obs, contact)
+            legs.feet[leg] = _landing_target(obs.feet_in_body[leg], lag)
             legs.stance[leg] = True
             del legs.swings[leg]
             if swing.aborting:
@@ -390,6 +394,17 @@ class FreeGaitController:
                 touched = True
                 self._event(leg, "touchdown")
         return touched
+
+    def _servo_lag(self, obs: Observation, contact: NDArray[np.bool_]) -> tuple[float, Array]:
+        """The planar rigid offset (angle [rad], translation (2,) [m]) from the supporting
+        feet's targets to where their encoders put them: the servos' lag behind the
+        commanded body motion (none with fewer than three sensed supports, or with
+        ``landing_lag`` off)."""
+        legs = self._legs
+        support = legs.stance & contact
+        if not self.config.landing_lag or int(support.sum()) < MIN_SUPPORT:
+            return 0.0, np.zeros(2)
+        return fit_planar_rigid(legs.feet[support, :2], obs.feet_in_body[support, :2])
 
     def _event(self, leg: int, kind: str) -> None:
         self.events.append(ControllerEvent(self._time or 0.0, leg, kind))
@@ -689,3 +704,30 @@ class FreeGaitController:
             if advance(swing, leg, dt, self._limits):
                 self._at_floor(leg, swing, sensed_feet[leg])
             legs.feet[leg] = swing.foot
+
+
+#: A landing foot's target is moved by at most this [m] for the servos' lag; a larger fit
+#: means supporting feet that slid, not lag.
+MAX_LAG_M = 0.015
+
+
+def _landing_target(sensed: Array, lag: tuple[float, Array]) -> Array:
+    """Target [m] (body frame) of a foot that lands where its encoders put it, ``sensed``:
+    moved into the commanded body frame by the supporting feet's ``lag``.
+
+    In stance every servo lags its moving target by about the same rigid offset (in MuJoCo
+    at 0.1 m/s, 2.7 mm). A landing foot held where it is sensed carries no lag, so the body
+    falls back by that offset while its servos take it up, at every touch-down, and walks
+    short of what the odometry believes (docs/controller.md, "A landing foot joins the
+    lag (an option)").
+    """
+    angle, shift = lag
+    if angle == 0.0 and not shift.any():
+        return sensed.copy()
+    c, s = math.cos(angle), math.sin(angle)
+    dx, dy = float(sensed[0] - shift[0]), float(sensed[1] - shift[1])
+    target = sensed.copy()
+    target[0], target[1] = c * dx + s * dy, -s * dx + c * dy
+    if math.hypot(float(target[0] - sensed[0]), float(target[1] - sensed[1])) > MAX_LAG_M:
+        return sensed.copy()
+    return target
