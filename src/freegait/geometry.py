@@ -99,9 +99,7 @@ def fit_planar_rigid(source_xy: ArrayLike, target_xy: ArrayLike) -> tuple[float,
     a, b = p - pc, q - qc
     angle = math.atan2(float(np.sum(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])),
                        float(np.sum(a * b)))
-    c, s = math.cos(angle), math.sin(angle)
-    rotation = np.array([[c, -s], [s, c]])
-    return angle, qc - rotation @ pc
+    return angle, qc - rot_z(angle)[:2, :2] @ pc
 
 
 def _sinc(theta: ArrayLike) -> NDArray[np.float64]:

@@ -53,7 +53,7 @@ from freegait.controller.swing import (
     advance,
     climb_z,
 )
-from freegait.geometry import fit_planar_rigid, rot_x, rot_y, transform_points
+from freegait.geometry import fit_planar_rigid, rot_x, rot_y, rot_z, transform_points
 from freegait.interface import Action, Observation, Sensors
 from freegait.robot.model import RobotModel
 from freegait.stability import static_margin
@@ -724,10 +724,8 @@ def _landing_target(sensed: Array, lag: tuple[float, Array]) -> Array:
     angle, shift = lag
     if angle == 0.0 and not shift.any():
         return sensed.copy()
-    c, s = math.cos(angle), math.sin(angle)
-    dx, dy = float(sensed[0] - shift[0]), float(sensed[1] - shift[1])
     target = sensed.copy()
-    target[0], target[1] = c * dx + s * dy, -s * dx + c * dy
-    if math.hypot(float(target[0] - sensed[0]), float(target[1] - sensed[1])) > MAX_LAG_M:
+    target[:2] = rot_z(angle)[:2, :2].T @ (sensed[:2] - shift)
+    if math.hypot(*(target[:2] - sensed[:2])) > MAX_LAG_M:
         return sensed.copy()
     return target
