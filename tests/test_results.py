@@ -16,6 +16,7 @@ from freegait.results import (
     study_spec,
 )
 from freegait.results.config import DELAYS
+from freegait.results.sections import flat_ground_section
 from freegait.results.studies import STUDIES, episodes_data, scenario_data
 from freegait.results.study_sections import (
     balance_section,
@@ -160,3 +161,21 @@ def test_the_single_episodes_are_valid_scenarios():
         assert s.sim == "mujoco" and s.duration == 10.0
         names.append(case["name"])
     assert "crab 90 deg, flat" in names and len(names) == 7
+
+
+def test_flat_ground_section_takes_the_tripod_speed_over_the_swing_duration():
+    lines = flat_ground_section()
+    cells = {
+        row.split(" | ")[0].strip("| "): row.split(" | ")[1].strip("| ")
+        for row in lines if row.startswith("| ") and " | " in row
+    }
+    stroke = float(cells["stroke (progress per support phase)"].split()[0])
+    duration, nominal = (
+        float(v.strip("()s ")) for v in cells["swing duration (nominal swing time)"].split(" s ")
+    )
+    tripod = float(cells["theoretical tripod speed (stroke / swing duration)"].split()[0])
+    assert duration > nominal  # the soft touch-down's slower last millimetres
+    assert tripod == pytest.approx(stroke / duration, abs=6e-4)  # to the table's rounding
+    settled = cells["free gait: speed after 2 s"]
+    speed, share = float(settled.split()[0]), float(settled.split("**")[1])
+    assert share == pytest.approx(speed / tripod, abs=0.01)

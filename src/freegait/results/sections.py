@@ -29,12 +29,17 @@ def flat_ground_section() -> list[str]:
     settled_speed = float(
         np.hypot(*(xy[-1] - xy[0])) / (log.time[settled][-1] - log.time[settled][0])
     )
-    theoretical = log.meta["stroke"] / log.meta["swing_time"]
     fm, tm = free["metrics"], tripod["metrics"]
+    # The metric's own figure: the stroke over the swing's real duration (with the soft
+    # touch-down, longer than the nominal swing time).
+    theoretical = fm["tripod_speed_mps"]
     rows = [
         ["stroke (progress per support phase)", f"{log.meta['stroke']:.4f} m"],
-        ["swing time", f"{log.meta['swing_time']:.2f} s"],
-        ["theoretical tripod speed (stroke / swing time)", f"{theoretical:.3f} m/s"],
+        [
+            "swing duration (nominal swing time)",
+            f"{log.meta['swing_duration']:.3f} s ({log.meta['swing_time']:.2f} s)",
+        ],
+        ["theoretical tripod speed (stroke / swing duration)", f"{theoretical:.3f} m/s"],
         [
             "free gait: legs in the air together after 2 s",
             ", ".join("{" + " ".join(sorted(s)) + "}" for s in sorted(sets, key=sorted)),
@@ -58,7 +63,10 @@ def flat_ground_section() -> list[str]:
         "## Flat ground: the gait that emerges",
         "",
         "Default hexapod, kinematic simulator, straight ahead, no delay, starting from the",
-        "reference stance.",
+        "reference stance. The swing's duration is its nominal time plus the soft touch-down's",
+        "slower last 5 mm; a kinematic foot is sensed down at the first tick it reaches the",
+        "ground, up to a tick early, so the free gait may walk a little faster than the ratio",
+        "of stroke to duration.",
         "",
         *_table(["quantity", "value"], rows),
         "",
