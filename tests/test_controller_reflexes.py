@@ -121,3 +121,33 @@ def test_a_lost_foothold_waiting_for_the_margin_sways_the_body_over_the_felt_fee
     # the unfelt feet down moves the centre of mass by a fraction of a millimetre first).
     assert min(margins) > -1e-3
     assert margins[-1] >= cfg.min_margin - 1e-3
+
+
+def test_a_re_step_climbs_straight_up_before_it_moves_on():
+    """A foot that lost its foothold (slid into a hole) is lifted straight up to its climb
+    height, and only then carried toward its new foothold (clear of the spot it lost): moved
+    sideways while still in the hole, it would be pressed against the hole's wall and held
+    there by friction."""
+    ctl = FreeGaitController(ROBOT, ControllerConfig(contact_loss_time=0.3))
+    feet = ROBOT.references_in_body.copy()
+    ctl.reset(sensors(0.0, feet, [True] * 6))
+    stop = DrivingCommand.stop()
+    contact = np.ones(6, bool)
+    contact[2] = False
+    trace = []
+    for k in range(1, 80):
+        action = ctl.step(Observation(sensors(0.01 * k, feet, contact), stop))
+        feet = action.feet_in_body
+        trace.append((ctl.stats.phases[2], feet[2].copy()))
+    phases = [phase for phase, _ in trace]
+    first = phases.index("lift")
+    end = next(i for i in range(first, len(phases)) if phases[i] != "lift")
+    lifting = [foot for _, foot in trace[first:end]]
+    assert len(lifting) >= 5
+    start = lifting[0]
+    # Straight up while lifting: the height grows, the horizontal position does not change.
+    assert all(np.allclose(foot[:2], start[:2], atol=1e-12) for foot in lifting)
+    assert lifting[-1][2] > start[2] + 0.02
+    # Then it moves on, clear of the lost spot.
+    after = [foot for phase, foot in trace[end:] if phase in ("transfer", "lower")]
+    assert after and np.hypot(*(after[-1][:2] - start[:2])) > ControllerConfig().hole_clearance

@@ -312,6 +312,9 @@ class FootholdSearch:
         swing.liftoff_bears = False
         swing.candidates = self.candidates(leg, swing.intended, swing.refused_xy)
         self._climb(leg, swing, clear_z)
+        # Straight up first: a foot that slid into a hole and moves toward its target while
+        # still in it is pressed against the hole's wall and held there by friction.
+        swing.retrying = True
 
     def _remember_lost(self, swing: Swing, point_in_body: Array) -> None:
         """Remember the lost lift-off spot under ``point_in_body`` as refused, first in the
