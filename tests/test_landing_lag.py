@@ -18,8 +18,7 @@ from freegait.controller import ControllerConfig
 from freegait.controller.controller import MAX_LAG_M, _landing_target
 from freegait.errors import ConfigError
 from freegait.geometry import fit_planar_rigid
-from freegait.run import run_episode
-from freegait.scenario import load_scenario
+from slow_walk import slow_walk
 
 
 def _rot(angle: float) -> np.ndarray:
@@ -77,11 +76,7 @@ def test_landing_lag_must_be_a_boolean() -> None:
 
 def _slow_walk(sim: str, landing_lag: bool) -> float:
     """Metres walked in 5 s straight on flat ground at 0.1 m/s."""
-    text = (f'duration = 5.0\nsim = "{sim}"\n[terrain]\nkind = "flat"\n'
-            "[mujoco]\nregion = [-1.0, 2.0, -1.0, 1.0]\n"
-            f"[controller]\nspeed = 0.1\nlanding_lag = {str(landing_lag).lower()}\n"
-            "[[commands]]\nt = 0.0\nradius = inf\n")
-    xyz = run_episode(load_scenario(text), progress=False).log.body_xyz
+    xyz = slow_walk(sim, f"landing_lag = {str(landing_lag).lower()}").body_xyz
     return float(xyz[-1, 0] - xyz[0, 0])
 
 

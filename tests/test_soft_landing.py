@@ -19,9 +19,9 @@ from freegait.controller.footholds import FootholdSearch
 from freegait.controller.odometry import Odometry
 from freegait.controller.swing import Swing, SwingLimits, SwingPhase, advance
 from freegait.errors import ConfigError
+from freegait.log import EpisodeLog
 from freegait.robot import builtin_robot
-from freegait.run import run_episode
-from freegait.scenario import load_scenario
+from slow_walk import slow_walk
 
 ROBOT = builtin_robot("hexapod")
 WS = ROBOT.workspaces
@@ -112,13 +112,9 @@ def test_bad_landing_settings_are_refused(name: str, bad: float) -> None:
         ControllerConfig(**{name: bad})
 
 
-def _slow_walk(sim: str, landing_band: float):
+def _slow_walk(sim: str, landing_band: float) -> EpisodeLog:
     """5 s straight on flat ground at 0.1 m/s."""
-    text = (f'duration = 5.0\nsim = "{sim}"\n[terrain]\nkind = "flat"\n'
-            "[mujoco]\nregion = [-1.0, 2.0, -1.0, 1.0]\n"
-            f"[controller]\nspeed = 0.1\nlanding_band = {landing_band}\n"
-            "[[commands]]\nt = 0.0\nradius = inf\n")
-    return run_episode(load_scenario(text), progress=False).log
+    return slow_walk(sim, f"landing_band = {landing_band}")
 
 
 def _rise_after_touchdowns(log) -> float:

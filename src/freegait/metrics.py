@@ -224,10 +224,10 @@ def _tripod_speed(log: EpisodeLog) -> float | None:
     """Stroke over the swing's duration [m/s] (its nominal time where an older log has no
     duration), when the log's metadata has both."""
     stroke = log.meta.get("stroke")
-    swing_time = log.meta.get("swing_duration", log.meta.get("swing_time"))
-    if stroke is None or swing_time is None or float(swing_time) <= 0:
+    duration = log.meta.get("swing_duration", log.meta.get("swing_time"))
+    if stroke is None or duration is None or float(duration) <= 0:
         return None
-    return float(stroke) / float(swing_time)
+    return float(stroke) / float(duration)
 
 
 def tracking_errors(log: EpisodeLog, paths: list[SegmentPath]) -> tuple[float, float]:

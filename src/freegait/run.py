@@ -265,7 +265,7 @@ def _meta(
         "speed": cfg.speed,
         "stroke": stroke,
         "swing_time": cfg.swing_time,
-        "swing_duration": float(getattr(controller, "swing_duration", cfg.swing_time)),
+        "swing_duration": controller.swing_duration,
         "stability_margin": cfg.stability_margin,
         "robot": robot.name,
         "terrain": terrain.describe() if hasattr(terrain, "describe") else None,
